@@ -1,0 +1,70 @@
+# The two commands a new user runs (see README.md):
+#   make sil    the paper's scenario with all three controllers, comparison table and figures
+#   make test   everything: native unit tests, the same under ASan+UBSan, firmware cross build, pytest
+# Each target installs what it needs (tools/setup.sh) and builds what it uses.
+
+SHELL := /bin/bash
+MAKEFLAGS += --no-print-directory
+.SHELLFLAGS := -eu -o pipefail -c
+JOBS ?= $(shell nproc)
+VENV := .venv
+PY := $(VENV)/bin/python
+CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+
+.PHONY: all setup native native-asan native-release test test-c test-asan test-py firmware \
+        lint sil bench clean help
+
+all: native
+
+help:
+	@echo "make sil        run paper_helix for hsmc, sta, pid; table + figures in build/sil/"
+	@echo "make test       all tests (native, ASan+UBSan, firmware build, Python)"
+	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
+	@echo "make lint       cppcheck (+ clang-tidy if installed)"
+	@echo "make bench      benchmarks -> build/bench/results.json"
+	@echo "make clean      remove build/ (keeps .venv)"
+
+setup:
+	@tools/setup.sh
+
+native: setup
+	cmake --preset native >/dev/null
+	cmake --build build/native -j $(JOBS)
+
+native-release: setup
+	cmake --preset native-release >/dev/null
+	cmake --build build/native-release -j $(JOBS)
+
+native-asan: setup
+	cmake --preset native-asan >/dev/null
+	cmake --build build/native-asan -j $(JOBS)
+
+test-c: native
+	ctest --test-dir build/native --output-on-failure -j $(JOBS)
+
+test-asan: native-asan
+	$(CTEST_ENV) ctest --test-dir build/native-asan --output-on-failure -j $(JOBS)
+
+# pytest exits 5 when it collected no test: that is a failure here, as any non-zero code is.
+test-py: native
+	$(PY) -m pytest -c hil_host/pyproject.toml --rootdir . tests/python
+
+test: test-c test-asan firmware test-py
+	@echo "make test: all test suites passed"
+
+firmware: setup
+	cmake --preset cortex-m4f >/dev/null
+	cmake --build build/cortex-m4f -j $(JOBS)
+	@tools/size_report.sh build/cortex-m4f
+
+lint: setup native
+	tools/lint.sh
+
+sil: setup
+	@echo "make sil: the SIL runner is not built yet (issue: SIL)." >&2; exit 1
+
+bench: setup
+	@echo "make bench: no benchmarks yet." >&2; exit 1
+
+clean:
+	rm -rf build

@@ -1,0 +1,40 @@
+# Firmware: the portable core (one static library per module directory under core/)
+# and the ports. The core compiles unchanged for every target.
+
+# rov_core_module(<name> [deps...]): core/<name>/*.c -> static library rov_<name>.
+# Include paths are rooted at core/, so code writes #include "math/vec3.h".
+function(rov_core_module name)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/${name}/*.c)
+  if(NOT srcs)
+    return()
+  endif()
+  add_library(rov_${name} STATIC ${srcs})
+  target_include_directories(rov_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
+  target_link_libraries(rov_${name} PUBLIC ${ARGN})
+  if(NOT CMAKE_CROSSCOMPILING)
+    target_link_libraries(rov_${name} PUBLIC m)
+  endif()
+  # -fPIC so the core can also go into the plant/SIL shared libraries.
+  set_target_properties(rov_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  rov_warnings(rov_${name})
+endfunction()
+
+rov_core_module(math)
+rov_core_module(param)
+rov_core_module(control rov_math rov_param)
+rov_core_module(nav rov_math rov_param)
+rov_core_module(proto rov_math rov_param)
+# The application (INS -> guidance -> control -> allocation -> voltages) needs all of them.
+set(_app_deps rov_math rov_param)
+foreach(m control nav proto)
+  if(TARGET rov_${m})
+    list(APPEND _app_deps rov_${m})
+  endif()
+endforeach()
+rov_core_module(app ${_app_deps})
+
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(ports/stm32f405)
+else()
+  add_subdirectory(ports/sim)
+endif()
