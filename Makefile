@@ -63,8 +63,8 @@ lint: setup native
 sil: setup
 	@echo "make sil: the SIL runner is not built yet (issue: SIL)." >&2; exit 1
 
-bench: setup
-	@echo "make bench: no benchmarks yet." >&2; exit 1
+bench: native-release
+	tools/bench.sh
 
 clean:
 	rm -rf build
