@@ -1,0 +1,145 @@
+#include "control/thrmap.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#define THRMAP_OFF(m) offsetof(thrmap_config, m)
+#define THRMAP_OFF1(m, i) (offsetof(thrmap_config, m) + sizeof(float) * (size_t)(i))
+#define THRMAP_T(n, i)                                                                \
+    {"thrmap.t" #n ".gain", "", THRMAP_OFF1(gain, i), 0.1f, 10.0f},                   \
+        {"thrmap.t" #n ".dir", "", THRMAP_OFF1(dir, i), -1.0f, 1.0f},                 \
+        {"thrmap.t" #n ".dzp_trim", "V", THRMAP_OFF1(dzp_trim_v, i), -2.0f, 2.0f},    \
+        {"thrmap.t" #n ".dzn_trim", "V", THRMAP_OFF1(dzn_trim_v, i), -2.0f, 2.0f}
+
+static const param_desc k_thrmap_desc[] = {
+    {"thrmap.model", "", THRMAP_OFF(model), 0.0f, 1.0f},
+    {"thrmap.km", "V_tach/V", THRMAP_OFF(km), 1e-3f, 100.0f},
+    {"thrmap.kt", "N/V_tach^2", THRMAP_OFF(kt), 1e-3f, 1e4f},
+    {"thrmap.dz_pos", "V", THRMAP_OFF(dz_pos_v), 0.0f, 9.0f},
+    {"thrmap.dz_neg", "V", THRMAP_OFF(dz_neg_v), 0.0f, 9.0f},
+    {"thrmap.vmax", "V", THRMAP_OFF(vmax_v), 1.0f, 48.0f},
+    {"thrmap.band", "N", THRMAP_OFF(band_n), 0.0f, 50.0f},
+    {"thrmap.eq17.ra", "ohm", THRMAP_OFF(eq17_ra_ohm), 0.0f, 100.0f},
+    {"thrmap.eq17.km", "N/A", THRMAP_OFF(eq17_km), 1e-3f, 1e3f},
+    {"thrmap.eq17.kb", "V/V_tach", THRMAP_OFF(eq17_kb), 1e-3f, 100.0f},
+    THRMAP_T(1, 0),
+    THRMAP_T(2, 1),
+    THRMAP_T(3, 2),
+    THRMAP_T(4, 3),
+};
+static const param_table k_thrmap_table = {k_thrmap_desc,
+                                           sizeof k_thrmap_desc / sizeof k_thrmap_desc[0]};
+
+const param_table *thrmap_param_table(void) { return &k_thrmap_table; }
+
+void thrmap_config_default(thrmap_config *c)
+{
+    if (c == NULL) {
+        return;
+    }
+    memset(c, 0, sizeof *c);
+    c->model = 0.0f;
+    c->km = 0.964f;
+    /* 100 N at +10 V: w = 0.964 (10 - 4.7) = 5.1092, KT = 100 / w^2 (docs/architecture.md). */
+    c->kt = 3.8308f;
+    c->dz_pos_v = 4.7f;
+    c->dz_neg_v = 4.0f;
+    c->vmax_v = 10.0f;
+    c->band_n = 0.5f;
+    c->eq17_ra_ohm = 0.0f;
+    c->eq17_km = 1.0f;
+    c->eq17_kb = 1.0f / 0.964f;
+    for (int i = 0; i < THRMAP_N; ++i) {
+        c->gain[i] = 1.0f;
+        c->dir[i] = 1.0f;
+    }
+}
+
+int thrmap_init(thrmap_t *m, const thrmap_config *c)
+{
+    if (m == NULL || c == NULL) {
+        return THRMAP_EARG;
+    }
+    if (param_validate(&k_thrmap_table, c, NULL) != PARAM_OK) {
+        return THRMAP_ERANGE;
+    }
+    if (!(c->model <= 0.0f || c->model >= 1.0f)) {
+        return THRMAP_ERANGE;
+    }
+    for (int i = 0; i < THRMAP_N; ++i) {
+        const float ep = c->dz_pos_v + c->dzp_trim_v[i];
+        const float en = c->dz_neg_v + c->dzn_trim_v[i];
+        if (fabsf(c->dir[i]) < 1.0f || ep < 0.0f || en < 0.0f || ep >= c->vmax_v ||
+            en >= c->vmax_v) {
+            return THRMAP_ERANGE;
+        }
+    }
+    memset(m, 0, sizeof *m);
+    m->cfg = *c;
+    return THRMAP_OK;
+}
+
+void thrmap_reset(thrmap_t *m)
+{
+    if (m != NULL) {
+        memset(m->state, 0, sizeof m->state);
+    }
+}
+
+uint32_t thrmap_error_count(const thrmap_t *m) { return (m != NULL) ? m->err_count : 0u; }
+
+/* |ve| for a thrust magnitude f >= 0 of the motor (before efficiency). */
+static float thrmap_ve(const thrmap_config *c, float f)
+{
+    if (c->model > 0.5f) {
+        return c->eq17_ra_ohm * f / c->eq17_km + c->eq17_kb * sqrtf(f / c->kt); /* Eq. 17 */
+    }
+    return sqrtf(f / c->kt) / c->km; /* Eq. 15 with w = Km ve at steady state */
+}
+
+void thrmap_volts(thrmap_t *m, const float thrust_n[THRMAP_N], float volts_out[THRMAP_N])
+{
+    if (volts_out == NULL) {
+        return;
+    }
+    if (m == NULL || thrust_n == NULL) {
+        memset(volts_out, 0, sizeof(float) * THRMAP_N);
+        return;
+    }
+    const thrmap_config *c = &m->cfg;
+    for (int i = 0; i < THRMAP_N; ++i) {
+        const float f = thrust_n[i];
+        if (!isfinite(f)) {
+            m->state[i] = 0;
+            ++m->err_count;
+            volts_out[i] = 0.0f;
+            continue;
+        }
+        const float fm = c->dir[i] * f / c->gain[i]; /* what the motor must produce */
+        int8_t st = m->state[i];
+        if (!(fm > 0.0f) && !(fm < 0.0f)) {
+            m->state[i] = 0;
+            volts_out[i] = 0.0f;
+            continue;
+        }
+        if (st == 0) {
+            st = (fm > 0.0f) ? 1 : -1;
+        } else if (st > 0 && fm <= -c->band_n) {
+            st = -1;
+        } else if (st < 0 && fm >= c->band_n) {
+            st = 1;
+        }
+        m->state[i] = st;
+        /* Inside the band against the current direction: the edge (zero thrust). */
+        const float mag = ((st > 0) == (fm > 0.0f)) ? fabsf(fm) : 0.0f;
+        const float ve = thrmap_ve(c, mag);
+        float va;
+        if (st > 0) {
+            va = c->dz_pos_v + c->dzp_trim_v[i] + ve;
+        } else {
+            va = -(c->dz_neg_v + c->dzn_trim_v[i] + ve);
+        }
+        volts_out[i] = fminf(fmaxf(va, -c->vmax_v), c->vmax_v);
+    }
+}
