@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -195,6 +196,15 @@ def load_run(
             raise RunLogError(f"{run_dir}: neither {LOG_NAME} nor {METRICS_NAME} found")
         columns = {}
     return RunLog(path=run_dir, columns=columns, metrics=metrics)
+
+
+def common_parent(dirs: Iterable[str | Path]) -> Path:
+    """The deepest directory that contains the parent of every run directory (the default output
+    place of rov-plot and rov-compare: build/sil for build/sil/hsmc, build/sil/sta, ...)."""
+    parents = [os.path.dirname(os.path.abspath(d)) for d in dirs]
+    if not parents:
+        raise ValueError("no directories")
+    return Path(os.path.commonpath(parents))
 
 
 def _json_safe(value: Any) -> Any:
