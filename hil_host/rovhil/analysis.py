@@ -145,7 +145,9 @@ def next_pow2(n: int) -> int:
     return 1 << max(0, int(n - 1).bit_length())
 
 
-def power_spectrum(x: np.ndarray, dt: float, remove_mean: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def power_spectrum(
+    x: np.ndarray, dt: float, remove_mean: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """One-sided ``|rfft|^2`` of ``x`` zero-padded to the next power of two.
 
     Returns ``(f, P)`` with ``f`` in Hz; the DC bin is included (index 0).

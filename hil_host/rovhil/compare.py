@@ -116,7 +116,9 @@ def fmt(value: Any) -> str:
     return f"{v:.4g}"
 
 
-def lambda_value(by_name: Mapping[str, RunMetrics], first: str, second: str, axis: str) -> float | None:
+def lambda_value(
+    by_name: Mapping[str, RunMetrics], first: str, second: str, axis: str
+) -> float | None:
     """Lambda(first, second) on IAE of ``axis``, in per cent; None if a run or value is missing
     or both IAEs are zero."""
     if first not in by_name or second not in by_name:
@@ -180,7 +182,9 @@ def render_markdown(runs: Sequence[RunMetrics]) -> str:
     lines.append("")
     rows = []
     for a in TRACK_AXES:
-        rows.append(_row(f"IAE {a} ({AXIS_UNIT[a]})", [fmt(r.metrics.get(f"iae_{a}")) for r in runs]))
+        rows.append(
+            _row(f"IAE {a} ({AXIS_UNIT[a]})", [fmt(r.metrics.get(f"iae_{a}")) for r in runs])
+        )
     for a in TRACK_AXES:
         rows.append(
             _row(f"MSE {a} ({AXIS_UNIT[a]}^2)", [fmt(r.metrics.get(f"mse_{a}")) for r in runs])

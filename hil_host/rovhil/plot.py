@@ -388,11 +388,16 @@ def build_parser() -> argparse.ArgumentParser:
             "  rov-plot build/sil/hsmc --steps 30 --only fig13_disturbance"
         ),
     )
-    parser.add_argument("dirs", nargs="+", metavar="DIR", help="run directory (log.csv [+ metrics.json])")
+    parser.add_argument(
+        "dirs", nargs="+", metavar="DIR", help="run directory (log.csv [+ metrics.json])"
+    )
     parser.add_argument(
         "--out",
         metavar="OUTDIR",
-        help="directory for the figures (created if needed); default: the common parent of the DIRs",
+        help=(
+            "directory for the figures (created if needed); "
+            "default: the common parent of the DIRs"
+        ),
     )
     parser.add_argument(
         "--format",

@@ -225,7 +225,8 @@ def write_run(
     """Write ``columns`` as DIR/log.csv (and ``metrics`` as DIR/metrics.json if given).
 
     Column order: ``order`` if given, else :data:`COLUMNS` first, then any other columns. Floats
-    are written as Python's shortest round-trip repr, so a round trip is exact. Returns the directory.
+    are written as Python's shortest round-trip repr, so a round trip is exact. Returns the
+    directory.
     """
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -42,7 +42,7 @@ def helix_columns(t: np.ndarray, gain: float, phase: float = 0.0) -> dict[str, n
     psi_d = wrap(w * t + math.pi / 2)
     cur_n = np.where((t >= 20) & (t < 50), 0.5, 0.0)
     cur_e = np.where(t >= 50, 0.25, 0.0)
-    bump = gain * (np.exp(-np.clip(t - 20, 0, None)) * (t >= 20) + np.exp(-np.clip(t - 50, 0, None)) * (t >= 50))
+    bump = gain * sum(np.exp(-np.clip(t - s, 0, None)) * (t >= s) for s in (20.0, 50.0))
     x = x_d + gain * 0.1 * np.sin(0.7 * t + phase) + bump
     y = y_d + gain * 0.1 * np.cos(0.5 * t + phase)
     z = z_d + gain * 0.05 * np.sin(0.3 * t)
@@ -50,16 +50,21 @@ def helix_columns(t: np.ndarray, gain: float, phase: float = 0.0) -> dict[str, n
     v = 6.0 * np.sin(2 * math.pi * 0.3 * t + phase) + gain * 0.5 * np.sin(2 * math.pi * 5 * t)
     speed = 0.964 * np.sign(v) * np.clip(np.abs(v) - 4.35, 0, None)
     rng = np.random.default_rng(int(gain * 1000))
+
+    def noise() -> np.ndarray:
+        return rng.standard_normal(t.shape)
+
     return make_columns(
         t,
         x=x, y=y, z=z, psi=psi, x_d=x_d, y_d=y_d, z_d=z_d, psi_d=psi_d,
-        x_hat=x + 0.02 * rng.standard_normal(t.shape), y_hat=y + 0.02 * rng.standard_normal(t.shape),
-        z_hat=z + 0.005 * rng.standard_normal(t.shape), psi_hat=wrap(psi + 0.01 * rng.standard_normal(t.shape)),
+        x_hat=x + 0.02 * noise(), y_hat=y + 0.02 * noise(),
+        z_hat=z + 0.005 * noise(), psi_hat=wrap(psi + 0.01 * noise()),
         volt_1=v, volt_2=-v, volt_3=0.5 * v, volt_4=np.clip(2 * v, -10, 10),
         speed_1=speed, speed_2=-speed, speed_3=0.5 * speed, speed_4=speed,
         thrust_1=3.831 * np.abs(speed) * speed, thrust_2=-3.831 * np.abs(speed) * speed,
         s_x=x - x_d, s_y=y - y_d, s_z=z - z_d, s_psi=psi - psi_d,
-        sr_x=1.1 * (x - x_d), sr_y=1.1 * (y - y_d), sr_z=1.1 * (z - z_d), sr_psi=1.1 * (psi - psi_d),
+        sr_x=1.1 * (x - x_d), sr_y=1.1 * (y - y_d), sr_z=1.1 * (z - z_d),
+        sr_psi=1.1 * (psi - psi_d),
         cur_n=cur_n, cur_e=cur_e,
     )
 

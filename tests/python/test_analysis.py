@@ -185,6 +185,14 @@ def test_hf_power_frac_of_5hz_sine_is_one_and_of_03hz_is_zero(tmp_path: Path) ->
     assert compute_metrics(half)["hf_power_frac"] == pytest.approx(0.5, abs=5e-3)
 
 
+def test_hf_power_frac_cutoff_is_2hz() -> None:
+    t = time_base(60.0)
+    below = make_columns(t, volt_2=np.sin(2 * math.pi * 1.6 * t))
+    above = make_columns(t, volt_2=np.sin(2 * math.pi * 2.4 * t))
+    assert compute_metrics(below)["hf_power_frac"] == pytest.approx(0.0, abs=1e-2)
+    assert compute_metrics(above)["hf_power_frac"] == pytest.approx(1.0, abs=1e-2)
+
+
 def test_hf_power_frac_of_constant_voltages_is_zero() -> None:
     assert compute_metrics(make_columns(time_base(5.0), volt_4=3.0))["hf_power_frac"] == 0.0
 

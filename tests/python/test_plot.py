@@ -53,7 +53,9 @@ def test_rov_plot_out_option_and_other_format(tmp_path: Path) -> None:
     assert b"<svg" in (out / "fig09_position.svg").read_bytes()[:2000]
 
 
-def test_rov_plot_bad_dir_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_rov_plot_bad_dir_is_a_clear_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert main([str(tmp_path / "missing")]) == 2
     assert "run directory not found" in capsys.readouterr().err
 
