@@ -1,0 +1,786 @@
+/*
+ * INS strapdown + 15-state error-state KF (paper Sec. 4, Eqs. 36-40). Derivation of F, Q and
+ * every H, observability and float32 notes: docs/nav.md. Numerics after PX4 ekf2: float32,
+ * sequential scalar updates, Joseph form, symmetric by construction, diagonal floors/ceilings,
+ * NIS gating, non-finite input rejected at the boundary.
+ */
+#include "nav/ins.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#include "math/angle.h"
+#include "math/matn.h"
+#include "math/vec3.h"
+
+#define NX INS_NX
+#define IA INS_IX_ATT
+#define IV INS_IX_VEL
+#define IP INS_IX_POS
+#define IG INS_IX_BG
+#define IB INS_IX_BA
+
+/* Alignment motion detector (documented in ins.h). */
+#define INS_ALIGN_ACC_TOL 1.0f
+#define INS_ALIGN_GYRO_TOL 0.2f
+/* Heading is undefined at |pitch| -> 90 deg: cos^2(theta) below this rejects it (~84 deg). */
+#define INS_HEADING_MIN_COS2 0.01f
+
+#define CFG(field, name, unit, lo, hi) {name, unit, offsetof(ins_config, field), lo, hi}
+
+static const param_desc ins_params[] = {
+    CFG(aiding, "ins.aiding", "", 0.0f, 1.0f),
+    CFG(gravity_mps2, "ins.gravity", "m/s^2", 9.0f, 10.5f),
+    CFG(gyro_noise, "ins.gyro_noise", "rad/s/sqrt(Hz)", 1e-7f, 1e-1f),
+    CFG(accel_noise, "ins.accel_noise", "m/s^2/sqrt(Hz)", 1e-6f, 1.0f),
+    CFG(gyro_bias_rw, "ins.gyro_bias_rw", "rad/s^2/sqrt(Hz)", 1e-9f, 1e-2f),
+    CFG(accel_bias_rw, "ins.accel_bias_rw", "m/s^3/sqrt(Hz)", 1e-8f, 1e-1f),
+    CFG(init_sigma_tilt_rad, "ins.init_sigma.tilt", "rad", 1e-4f, 1.0f),
+    CFG(init_sigma_yaw_rad, "ins.init_sigma.yaw", "rad", 1e-4f, 3.2f),
+    CFG(init_sigma_vel_mps, "ins.init_sigma.vel", "m/s", 1e-4f, 10.0f),
+    CFG(init_sigma_pos_m, "ins.init_sigma.pos", "m", 1e-4f, 100.0f),
+    CFG(init_sigma_bg_rps, "ins.init_sigma.gyro_bias", "rad/s", 1e-6f, 0.1f),
+    CFG(init_sigma_ba_mps2, "ins.init_sigma.accel_bias", "m/s^2", 1e-5f, 1.0f),
+    CFG(dvl_sigma_mps, "ins.dvl_sigma_mps", "m/s", 1e-4f, 1.0f),
+    CFG(depth_sigma_m, "ins.depth_sigma_m", "m", 1e-4f, 10.0f),
+    CFG(heading_sigma_rad, "ins.heading_sigma_rad", "rad", 1e-4f, 1.0f),
+    CFG(gate_chi2, "ins.gate_chi2", "", 1.0f, 1e6f),
+    CFG(gate_chi2_dvl, "ins.gate_chi2_dvl", "", 1.0f, 1e6f),
+    CFG(dvl_max_mps, "ins.dvl_max_mps", "m/s", 0.1f, 50.0f),
+    CFG(dvl_timeout_s, "ins.dvl_timeout_s", "s", 0.01f, 3600.0f),
+    CFG(depth_timeout_s, "ins.depth_timeout_s", "s", 0.01f, 3600.0f),
+    CFG(heading_timeout_s, "ins.heading_timeout_s", "s", 0.01f, 3600.0f),
+    CFG(reject_limit, "ins.reject_limit", "", 1.0f, 1e6f),
+    CFG(dt_max_s, "ins.dt_max_s", "s", 1e-4f, 1.0f),
+    CFG(align_samples, "ins.align_samples", "", 1.0f, 1e6f),
+    CFG(var_min_att, "ins.var_min.att", "rad^2", 1e-14f, 1.0f),
+    CFG(var_min_vel, "ins.var_min.vel", "m^2/s^2", 1e-14f, 1.0f),
+    CFG(var_min_pos, "ins.var_min.pos", "m^2", 1e-14f, 1.0f),
+    CFG(var_min_bg, "ins.var_min.gyro_bias", "rad^2/s^2", 1e-18f, 1e-2f),
+    CFG(var_min_ba, "ins.var_min.accel_bias", "m^2/s^4", 1e-16f, 1.0f),
+    CFG(var_max_att, "ins.var_max.att", "rad^2", 1e-6f, 10.0f),
+    CFG(var_max_vel, "ins.var_max.vel", "m^2/s^2", 1e-6f, 1e4f),
+    CFG(var_max_pos, "ins.var_max.pos", "m^2", 1e-6f, 1e8f),
+    CFG(var_max_bg, "ins.var_max.gyro_bias", "rad^2/s^2", 1e-12f, 1.0f),
+    CFG(var_max_ba, "ins.var_max.accel_bias", "m^2/s^4", 1e-10f, 100.0f),
+};
+
+static const param_table ins_table = {ins_params, sizeof ins_params / sizeof ins_params[0]};
+
+const param_table *ins_param_table(void) { return &ins_table; }
+
+void ins_config_default(ins_config *c)
+{
+    if (c == NULL) {
+        return;
+    }
+    c->aiding = 1.0f;
+    c->gravity_mps2 = 9.81f;
+    c->gyro_noise = 3.39e-4f;    /* ADIS16448 */
+    c->accel_noise = 4e-3f;
+    c->gyro_bias_rw = 3.88e-5f;
+    c->accel_bias_rw = 6e-3f;
+    c->init_sigma_tilt_rad = 0.0175f; /* 1 deg */
+    c->init_sigma_yaw_rad = 0.035f;   /* 2 deg */
+    c->init_sigma_vel_mps = 0.05f;
+    c->init_sigma_pos_m = 0.1f;
+    c->init_sigma_bg_rps = 0.005f;    /* turn-on bias up to 0.5 deg/s = 8.7e-3 rad/s */
+    c->init_sigma_ba_mps2 = 0.1f;     /* turn-on bias up to 0.196 m/s^2 */
+    c->dvl_sigma_mps = 0.01f;         /* A50: +-1 mm/s long term; 1 cm/s per ping, margin */
+    c->depth_sigma_m = 0.02f;         /* MS5837 2 mm resolution; waves, density, margin */
+    c->heading_sigma_rad = 0.0175f;   /* 1 deg RMS */
+    c->gate_chi2 = 10.83f;            /* chi2(1) 99.9 % */
+    c->gate_chi2_dvl = 16.27f;        /* chi2(3) 99.9 % */
+    c->dvl_max_mps = 4.0f;            /* A50 rated 2 m/s, margin */
+    c->dvl_timeout_s = 5.0f;
+    c->depth_timeout_s = 5.0f;
+    c->heading_timeout_s = 5.0f;
+    c->reject_limit = 25.0f;
+    c->dt_max_s = 0.1f;
+    c->align_samples = 400.0f;        /* 2 s at 200 Hz */
+    c->var_min_att = 1e-10f;
+    c->var_min_vel = 1e-8f;
+    c->var_min_pos = 1e-8f;
+    c->var_min_bg = 1e-14f;
+    c->var_min_ba = 1e-10f;
+    c->var_max_att = 1.0f;
+    c->var_max_vel = 100.0f;
+    c->var_max_pos = 1e6f;
+    c->var_max_bg = 1e-2f;
+    c->var_max_ba = 1.0f;
+}
+
+static bool finite3(const float a[3]) { return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]); }
+
+static float sq(float x) { return x * x; }
+
+int ins_init(ins_t *s, const ins_config *c)
+{
+    if (s == NULL || c == NULL) {
+        return INS_EARG;
+    }
+    memset(s, 0, sizeof *s);
+    if (param_validate(&ins_table, c, NULL) != PARAM_OK) {
+        return INS_ECONFIG;
+    }
+    const float lo[5] = {c->var_min_att, c->var_min_vel, c->var_min_pos, c->var_min_bg,
+                         c->var_min_ba};
+    const float hi[5] = {c->var_max_att, c->var_max_vel, c->var_max_pos, c->var_max_bg,
+                         c->var_max_ba};
+    for (int b = 0; b < 5; ++b) {
+        if (!(lo[b] < hi[b])) {
+            return INS_ECONFIG;
+        }
+        for (int k = 0; k < 3; ++k) {
+            s->var_min[3 * b + k] = lo[b];
+            s->var_max[3 * b + k] = hi[b];
+        }
+    }
+    s->cfg = *c;
+    s->aiding = c->aiding >= 0.5f;
+    s->q = quat_identity();
+    s->health = INS_HEALTH_NOT_INIT;
+    return 0;
+}
+
+static void ins_reset_cov(ins_t *s)
+{
+    const ins_config *c = &s->cfg;
+    memset(s->P, 0, sizeof s->P);
+    const float d[NX] = {sq(c->init_sigma_tilt_rad), sq(c->init_sigma_tilt_rad),
+                         sq(c->init_sigma_yaw_rad),  sq(c->init_sigma_vel_mps),
+                         sq(c->init_sigma_vel_mps),  sq(c->init_sigma_vel_mps),
+                         sq(c->init_sigma_pos_m),    sq(c->init_sigma_pos_m),
+                         sq(c->init_sigma_pos_m),    sq(c->init_sigma_bg_rps),
+                         sq(c->init_sigma_bg_rps),   sq(c->init_sigma_bg_rps),
+                         sq(c->init_sigma_ba_mps2),  sq(c->init_sigma_ba_mps2),
+                         sq(c->init_sigma_ba_mps2)};
+    for (int i = 0; i < NX; ++i) {
+        s->P[i][i] = fminf(fmaxf(d[i], s->var_min[i]), s->var_max[i]);
+    }
+}
+
+void ins_set_state(ins_t *s, const float eta[6], const float vel_ned[3])
+{
+    if (s == NULL || eta == NULL || vel_ned == NULL) {
+        return;
+    }
+    if (!finite3(eta) || !finite3(eta + 3) || !finite3(vel_ned)) {
+        return;
+    }
+    const euler3f e = {eta[3], eta[4], eta[5]};
+    s->q = quat_normalized(quat_from_euler(e));
+    for (int k = 0; k < 3; ++k) {
+        s->p[k] = eta[k];
+        s->p_comp[k] = 0.0f;
+        s->v[k] = vel_ned[k];
+        s->bg[k] = 0.0f;
+        s->ba[k] = 0.0f;
+        s->rate[k] = 0.0f;
+        s->seen[k] = false;
+    }
+    ins_reset_cov(s);
+    s->ready = true;
+    s->reject_run = 0u;
+    s->health = 0u;
+}
+
+int ins_align_static(ins_t *s, const ins_imu_sample *imu, float heading_rad, float depth_m)
+{
+    if (s == NULL || imu == NULL) {
+        return INS_EARG;
+    }
+    if (s->ready) {
+        return 1;
+    }
+    if (!finite3(imu->gyro_rps) || !finite3(imu->accel_mps2) || !isfinite(heading_rad) ||
+        !isfinite(depth_m)) {
+        return 0;
+    }
+    const vec3f f = v3(imu->accel_mps2[0], imu->accel_mps2[1], imu->accel_mps2[2]);
+    const vec3f w = v3(imu->gyro_rps[0], imu->gyro_rps[1], imu->gyro_rps[2]);
+    if (fabsf(v3_norm(f) - s->cfg.gravity_mps2) > INS_ALIGN_ACC_TOL ||
+        v3_norm(w) > INS_ALIGN_GYRO_TOL) {
+        s->al_n = 0u; /* moving: start again */
+        memset(s->al_f, 0, sizeof s->al_f);
+        memset(s->al_w, 0, sizeof s->al_w);
+        s->al_c = 0.0f;
+        s->al_s = 0.0f;
+        return 0;
+    }
+    for (int k = 0; k < 3; ++k) {
+        s->al_f[k] += imu->accel_mps2[k];
+        s->al_w[k] += imu->gyro_rps[k];
+    }
+    s->al_c += cosf(heading_rad);
+    s->al_s += sinf(heading_rad);
+    s->al_n++;
+    if ((float)s->al_n < s->cfg.align_samples) {
+        return 0;
+    }
+    const float inv = 1.0f / (float)s->al_n;
+    const float fx = s->al_f[0] * inv, fy = s->al_f[1] * inv, fz = s->al_f[2] * inv;
+    /* Static: f = -R^T [0, 0, g] = g [sin(theta), -sin(phi) cos(theta), -cos(phi) cos(theta)]. */
+    const float eta[6] = {0.0f, 0.0f, depth_m, atan2f(-fy, -fz),
+                          atan2f(fx, sqrtf(fy * fy + fz * fz)), atan2f(s->al_s, s->al_c)};
+    const float v0[3] = {0.0f, 0.0f, 0.0f};
+    float bg[3];
+    for (int k = 0; k < 3; ++k) {
+        bg[k] = s->al_w[k] * inv;
+    }
+    ins_set_state(s, eta, v0);
+    memcpy(s->bg, bg, sizeof bg);
+    return 1;
+}
+
+/* Position sums with Kahan compensation: a float32 position of ~1 km has an ulp of 6e-5 m,
+ * the same order as a 200 Hz increment's low digits; compensation keeps the sum exact to
+ * about 1e-7 relative over an hour (docs/nav.md, float32 numerics). */
+static void ins_pos_add(ins_t *s, int k, float d)
+{
+    const float y = d - s->p_comp[k];
+    const float t = s->p[k] + y;
+    s->p_comp[k] = (t - s->p[k]) - y;
+    s->p[k] = t;
+}
+
+static bool ins_state_finite(const ins_t *s)
+{
+    return isfinite(s->q.w) && isfinite(s->q.x) && isfinite(s->q.y) && isfinite(s->q.z) &&
+           finite3(s->v) && finite3(s->p) && finite3(s->bg) && finite3(s->ba);
+}
+
+/* Symmetry is exact by construction (one triangle computed, mirrored). Diagonal: floors by
+ * adding to the diagonal (keeps P PD); ceilings by scaling row and column i by
+ * sqrt(max / P_ii), a congruence D P D that keeps P PD and the correlations unchanged. */
+static void ins_cov_condition(ins_t *s)
+{
+    for (int i = 0; i < NX; ++i) {
+        const float pii = s->P[i][i];
+        if (!isfinite(pii)) {
+            s->health |= INS_HEALTH_NUMERIC;
+            return;
+        }
+        if (pii < s->var_min[i]) {
+            s->P[i][i] = s->var_min[i];
+        } else if (pii > s->var_max[i]) {
+            const float k = sqrtf(s->var_max[i] / pii);
+            for (int j = 0; j < NX; ++j) {
+                s->P[i][j] *= k;
+                s->P[j][i] *= k;
+            }
+            s->P[i][i] = s->var_max[i];
+        } else {
+            /* within bounds */
+        }
+    }
+}
+
+/* The F of docs/nav.md, first order F = I + A dt, only its non-identity blocks:
+ *   F[att][bg] = -R dt,  F[vel][att] = -[f_n x] dt,  F[vel][ba] = -R dt,  F[pos][vel] = I dt. */
+typedef struct {
+    float rd[3][3]; /* R dt */
+    float sd[3][3]; /* [f_n x] dt */
+    float dt;
+} ins_fblk;
+
+static void ins_make_fblk(const mat3f *r, vec3f fn, float dt, ins_fblk *b)
+{
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            b->rd[i][j] = r->m[i][j] * dt;
+        }
+    }
+    const mat3f sk = m3_skew(fn);
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            b->sd[i][j] = sk.m[i][j] * dt;
+        }
+    }
+    b->dt = dt;
+}
+
+static inline float dot3(const float a[3], const float b0, const float b1, const float b2)
+{
+    return a[0] * b0 + a[1] * b1 + a[2] * b2;
+}
+
+/* P <- F P F^T + Q with the block structure of F: M = F P changes only the att/vel/pos rows
+ * (3 x 3 block products, 30 multiply-adds per column), M F^T then changes only the att/vel/pos
+ * columns of those rows; the bias-bias block is untouched. ~720 multiply-adds instead of the
+ * 2 x 3375 of a dense triple product. */
+static void ins_cov_predict(ins_t *s, const ins_fblk *b)
+{
+    float (*P)[NX] = s->P;
+    float M[9][NX]; /* rows 0..8 of F P; rows 9..14 equal those of P */
+    for (int c = 0; c < NX; ++c) {
+        const float g0 = P[IG][c], g1 = P[IG + 1][c], g2 = P[IG + 2][c];
+        const float a0 = P[IB][c], a1 = P[IB + 1][c], a2 = P[IB + 2][c];
+        const float t0 = P[IA][c], t1 = P[IA + 1][c], t2 = P[IA + 2][c];
+        for (int r = 0; r < 3; ++r) {
+            M[IA + r][c] = P[IA + r][c] - dot3(b->rd[r], g0, g1, g2);
+            M[IV + r][c] = P[IV + r][c] - dot3(b->sd[r], t0, t1, t2) - dot3(b->rd[r], a0, a1, a2);
+            M[IP + r][c] = P[IP + r][c] + b->dt * P[IV + r][c];
+        }
+    }
+    for (int i = 0; i < 9; ++i) {
+        const float *m = M[i];
+        float row[9];
+        for (int r = 0; r < 3; ++r) {
+            row[IA + r] = m[IA + r] - dot3(b->rd[r], m[IG], m[IG + 1], m[IG + 2]);
+            row[IV + r] = m[IV + r] - dot3(b->sd[r], m[IA], m[IA + 1], m[IA + 2]) -
+                          dot3(b->rd[r], m[IB], m[IB + 1], m[IB + 2]);
+            row[IP + r] = m[IP + r] + b->dt * m[IV + r];
+        }
+        /* Upper triangle of rows 0..8, mirrored. */
+        for (int j = i; j < 9; ++j) {
+            P[i][j] = row[j];
+            P[j][i] = row[j];
+        }
+        for (int j = 9; j < NX; ++j) {
+            P[i][j] = m[j];
+            P[j][i] = m[j];
+        }
+    }
+}
+
+static void ins_add_q(ins_t *s, float dt)
+{
+    const ins_config *c = &s->cfg;
+    /* Q = G Qc G^T dt; R qc R^T = qc I for isotropic densities, so Q is diagonal. */
+    const float qa = sq(c->gyro_noise) * dt;
+    const float qv = sq(c->accel_noise) * dt;
+    const float qg = sq(c->gyro_bias_rw) * dt;
+    const float qb = sq(c->accel_bias_rw) * dt;
+    for (int k = 0; k < 3; ++k) {
+        s->P[IA + k][IA + k] += qa;
+        s->P[IV + k][IV + k] += qv;
+        s->P[IG + k][IG + k] += qg;
+        s->P[IB + k][IB + k] += qb;
+    }
+}
+
+static bool ins_imu_valid(const ins_t *s, const ins_imu_sample *imu, float dt_s)
+{
+    return finite3(imu->gyro_rps) && finite3(imu->accel_mps2) && isfinite(dt_s) && dt_s > 0.0f &&
+           dt_s <= s->cfg.dt_max_s;
+}
+
+void ins_predict(ins_t *s, const ins_imu_sample *imu, float dt_s)
+{
+    if (s == NULL || imu == NULL || !s->ready || (s->health & INS_HEALTH_NUMERIC) != 0u) {
+        return;
+    }
+    if (!ins_imu_valid(s, imu, dt_s)) {
+        s->imu_bad++;
+        s->health |= INS_HEALTH_IMU_BAD;
+        return;
+    }
+    s->health &= ~INS_HEALTH_IMU_BAD;
+    const vec3f w = v3(imu->gyro_rps[0] - s->bg[0], imu->gyro_rps[1] - s->bg[1],
+                       imu->gyro_rps[2] - s->bg[2]);
+    const vec3f f = v3(imu->accel_mps2[0] - s->ba[0], imu->accel_mps2[1] - s->ba[1],
+                       imu->accel_mps2[2] - s->ba[2]);
+    s->rate[0] = w.x;
+    s->rate[1] = w.y;
+    s->rate[2] = w.z;
+    const mat3f r = rot_from_quat(s->q);
+    const vec3f fn = m3_mul_v(&r, f);
+    /* Specific force rotated with the mid-step attitude, R(q_mid) f ~ R (f + dt/2 w x f):
+     * removes the first-order sculling of a rotating vehicle. */
+    const vec3f fm = v3_add(f, v3_scale(v3_cross(w, f), 0.5f * dt_s));
+    const vec3f an = v3_add(m3_mul_v(&r, fm), v3(0.0f, 0.0f, s->cfg.gravity_mps2));
+    const float v1[3] = {s->v[0] + an.x * dt_s, s->v[1] + an.y * dt_s, s->v[2] + an.z * dt_s};
+    for (int k = 0; k < 3; ++k) {
+        ins_pos_add(s, k, 0.5f * (s->v[k] + v1[k]) * dt_s); /* trapezoid */
+        s->v[k] = v1[k];
+    }
+    s->q = quat_normalized(quat_mul(s->q, quat_from_rotvec(v3_scale(w, dt_s))));
+
+    ins_fblk b;
+    ins_make_fblk(&r, fn, dt_s, &b);
+    ins_cov_predict(s, &b);
+    ins_add_q(s, dt_s);
+    ins_cov_condition(s);
+    if (!ins_state_finite(s)) {
+        s->health |= INS_HEALTH_NUMERIC;
+    }
+}
+
+/* ---- measurement updates ---- */
+
+/* Sparse measurement row: up to 6 non-zeros. */
+typedef struct {
+    int idx[6];
+    float val[6];
+    int n;
+} ins_hrow;
+
+/* u = P h, returns h^T P h. */
+static float ins_ph(const ins_t *s, const ins_hrow *h, float u[NX])
+{
+    for (int i = 0; i < NX; ++i) {
+        float acc = 0.0f;
+        for (int k = 0; k < h->n; ++k) {
+            acc += s->P[i][h->idx[k]] * h->val[k];
+        }
+        u[i] = acc;
+    }
+    float hph = 0.0f;
+    for (int k = 0; k < h->n; ++k) {
+        hph += h->val[k] * u[h->idx[k]];
+    }
+    return hph;
+}
+
+/* One scalar update of the error state dx (accumulated over the scalars of one measurement)
+ * and P with the Joseph form for the computed gain K:
+ *   P+ = (I - K h^T) P (I - K h^T)^T + K r K^T = P - K u^T - u K^T + s K K^T,  u = P h,
+ * evaluated on one triangle and mirrored (exactly symmetric, and first-order insensitive to
+ * round-off in K, unlike P - K u^T). */
+static void ins_scalar_update(ins_t *s, const ins_hrow *h, float innov, float r, float dx[NX])
+{
+    float u[NX], k[NX];
+    const float sv = ins_ph(s, h, u) + r;
+    const float inv = 1.0f / sv;
+    float hdx = 0.0f;
+    for (int j = 0; j < h->n; ++j) {
+        hdx += h->val[j] * dx[h->idx[j]];
+    }
+    const float y = innov - hdx;
+    for (int i = 0; i < NX; ++i) {
+        k[i] = u[i] * inv;
+        dx[i] += k[i] * y;
+    }
+    for (int i = 0; i < NX; ++i) {
+        for (int j = i; j < NX; ++j) {
+            const float pij = s->P[i][j] - k[i] * u[j] - u[i] * k[j] + sv * k[i] * k[j];
+            s->P[i][j] = pij;
+            s->P[j][i] = pij;
+        }
+    }
+}
+
+/* Feedback of dx into the nominal state (Fig. 2), then dx is discarded (reset). The reset
+ * Jacobian I - [dtheta/2 x] of the attitude block is neglected (dtheta ~ 1e-3 rad per update). */
+static void ins_inject(ins_t *s, const float dx[NX])
+{
+    const quatf dq = quat_from_rotvec(v3(dx[IA], dx[IA + 1], dx[IA + 2]));
+    s->q = quat_normalized(quat_mul(dq, s->q)); /* NED-frame error: left multiplication */
+    for (int k = 0; k < 3; ++k) {
+        s->v[k] += dx[IV + k];
+        ins_pos_add(s, k, dx[IP + k]);
+        s->bg[k] += dx[IG + k];
+        s->ba[k] += dx[IB + k];
+    }
+}
+
+/* Common entry checks; returns -1 when the update may proceed, else the outcome. */
+static int ins_pre_update(ins_t *s, int sensor, bool finite, float t_s)
+{
+    if (!s->ready || (s->health & INS_HEALTH_NUMERIC) != 0u) {
+        return INS_REJECTED_NOT_READY;
+    }
+    if (!finite || !isfinite(t_s)) {
+        s->rejected[sensor]++;
+        return INS_REJECTED_NONFINITE;
+    }
+    return -1;
+}
+
+static void ins_arrived(ins_t *s, int sensor, float t_s)
+{
+    s->last_t[sensor] = t_s;
+    s->seen[sensor] = true;
+}
+
+static void ins_finish_update(ins_t *s, int sensor, const float dx[NX])
+{
+    ins_inject(s, dx);
+    ins_cov_condition(s);
+    if (!ins_state_finite(s)) {
+        s->health |= INS_HEALTH_NUMERIC;
+    }
+    s->accepted[sensor]++;
+}
+
+static void ins_dvl_rows(const mat3f *r, const float v[3], ins_hrow h[3])
+{
+    /* z = R^T v: H = [R^T [v x], R^T, 0, 0, 0]; row i of R^T [v x] is (c_i x v)^T with c_i the
+     * i-th column of R. */
+    const vec3f vn = v3(v[0], v[1], v[2]);
+    for (int i = 0; i < 3; ++i) {
+        const vec3f ci = v3(r->m[0][i], r->m[1][i], r->m[2][i]);
+        const vec3f a = v3_cross(ci, vn);
+        const int idx[6] = {IA, IA + 1, IA + 2, IV, IV + 1, IV + 2};
+        const float val[6] = {a.x, a.y, a.z, ci.x, ci.y, ci.z};
+        memcpy(h[i].idx, idx, sizeof idx);
+        memcpy(h[i].val, val, sizeof val);
+        h[i].n = 6;
+    }
+}
+
+int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s)
+{
+    if (s == NULL || v_body_mps == NULL) {
+        return INS_EARG;
+    }
+    const int pre = ins_pre_update(s, INS_SENSOR_DVL, finite3(v_body_mps), t_s);
+    if (pre >= 0) {
+        return pre;
+    }
+    const float z[3] = {v_body_mps[0], v_body_mps[1], v_body_mps[2]};
+    if (sq(z[0]) + sq(z[1]) + sq(z[2]) > sq(s->cfg.dvl_max_mps)) {
+        s->rejected[INS_SENSOR_DVL]++;
+        return INS_REJECTED_RANGE;
+    }
+    ins_arrived(s, INS_SENSOR_DVL, t_s);
+    if (!s->aiding) {
+        return INS_REJECTED_DISABLED;
+    }
+    const mat3f r = rot_from_quat(s->q);
+    const vec3f vb = m3_mul_tv(&r, v3(s->v[0], s->v[1], s->v[2]));
+    const float y[3] = {z[0] - vb.x, z[1] - vb.y, z[2] - vb.z};
+    ins_hrow h[3];
+    ins_dvl_rows(&r, s->v, h);
+    const float rr = sq(s->cfg.dvl_sigma_mps);
+
+    /* 3-dof gate on the whole vector before touching anything: S = H P H^T + R. */
+    float u[3][NX], sm[9], l[9], w[3];
+    for (int i = 0; i < 3; ++i) {
+        (void)ins_ph(s, &h[i], u[i]);
+    }
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            float acc = 0.0f;
+            for (int k = 0; k < h[i].n; ++k) {
+                acc += h[i].val[k] * u[j][h[i].idx[k]];
+            }
+            sm[3 * i + j] = acc;
+        }
+    }
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < i; ++j) {
+            const float m = 0.5f * (sm[3 * i + j] + sm[3 * j + i]);
+            sm[3 * i + j] = m;
+            sm[3 * j + i] = m;
+        }
+        sm[4 * i] += rr;
+    }
+    if (matn_cholesky(l, sm, 3) != MATN_OK) {
+        s->rejected[INS_SENSOR_DVL]++;
+        return INS_REJECTED_GEOMETRY;
+    }
+    matn_chol_solve(l, y, w, 3);
+    const float nis = y[0] * w[0] + y[1] * w[1] + y[2] * w[2];
+    if (!(nis <= s->cfg.gate_chi2_dvl)) {
+        s->rejected[INS_SENSOR_DVL]++;
+        if (++s->reject_run >= (uint32_t)s->cfg.reject_limit) {
+            s->health |= INS_HEALTH_DVL_REJECTING;
+        }
+        return INS_REJECTED_GATE;
+    }
+    s->reject_run = 0u;
+    s->health &= ~INS_HEALTH_DVL_REJECTING;
+
+    /* Sequential scalar updates: R is diagonal, so this equals the vector update. */
+    float dx[NX] = {0};
+    for (int i = 0; i < 3; ++i) {
+        ins_scalar_update(s, &h[i], y[i], rr, dx);
+    }
+    ins_finish_update(s, INS_SENSOR_DVL, dx);
+    return INS_ACCEPTED;
+}
+
+/* Scalar sensor: gate on y^2 / (h P h^T + r), then one Joseph update. */
+static int ins_scalar_sensor(ins_t *s, int sensor, const ins_hrow *h, float y, float r)
+{
+    float u[NX];
+    const float sv = ins_ph(s, h, u) + r;
+    if (!(sv > 0.0f)) {
+        s->rejected[sensor]++;
+        return INS_REJECTED_GEOMETRY;
+    }
+    if (!(y * y <= s->cfg.gate_chi2 * sv)) {
+        s->rejected[sensor]++;
+        return INS_REJECTED_GATE;
+    }
+    float dx[NX] = {0};
+    ins_scalar_update(s, h, y, r, dx);
+    ins_finish_update(s, sensor, dx);
+    return INS_ACCEPTED;
+}
+
+int ins_update_depth(ins_t *s, float depth_m, float t_s)
+{
+    if (s == NULL) {
+        return INS_EARG;
+    }
+    const int pre = ins_pre_update(s, INS_SENSOR_DEPTH, isfinite(depth_m), t_s);
+    if (pre >= 0) {
+        return pre;
+    }
+    ins_arrived(s, INS_SENSOR_DEPTH, t_s);
+    if (!s->aiding) {
+        return INS_REJECTED_DISABLED;
+    }
+    const ins_hrow h = {{IP + 2}, {1.0f}, 1}; /* z = p_z */
+    return ins_scalar_sensor(s, INS_SENSOR_DEPTH, &h, depth_m - s->p[2],
+                             sq(s->cfg.depth_sigma_m));
+}
+
+/* psi = atan2(R10, R00); with R_true = (I + [dtheta x]) R:
+ *   dpsi = [-R00 R20, -R10 R20, R00^2 + R10^2] dtheta / (R00^2 + R10^2). */
+static bool ins_heading_row(const mat3f *r, ins_hrow *h)
+{
+    const float d = sq(r->m[0][0]) + sq(r->m[1][0]);
+    if (!(d > INS_HEADING_MIN_COS2)) {
+        return false;
+    }
+    h->idx[0] = IA;
+    h->idx[1] = IA + 1;
+    h->idx[2] = IA + 2;
+    h->val[0] = -r->m[0][0] * r->m[2][0] / d;
+    h->val[1] = -r->m[1][0] * r->m[2][0] / d;
+    h->val[2] = 1.0f;
+    h->n = 3;
+    return true;
+}
+
+int ins_update_heading(ins_t *s, float psi_rad, float t_s)
+{
+    if (s == NULL) {
+        return INS_EARG;
+    }
+    const int pre = ins_pre_update(s, INS_SENSOR_HEADING, isfinite(psi_rad), t_s);
+    if (pre >= 0) {
+        return pre;
+    }
+    ins_arrived(s, INS_SENSOR_HEADING, t_s);
+    if (!s->aiding) {
+        return INS_REJECTED_DISABLED;
+    }
+    const mat3f r = rot_from_quat(s->q);
+    ins_hrow h;
+    if (!ins_heading_row(&r, &h)) {
+        s->rejected[INS_SENSOR_HEADING]++;
+        return INS_REJECTED_GEOMETRY;
+    }
+    const float psi_hat = atan2f(r.m[1][0], r.m[0][0]);
+    const float y = angle_wrap_pi(angle_wrap_pi(psi_rad) - psi_hat);
+    return ins_scalar_sensor(s, INS_SENSOR_HEADING, &h, y, sq(s->cfg.heading_sigma_rad));
+}
+
+void ins_tick(ins_t *s, float t_s)
+{
+    if (s == NULL || !s->ready || !isfinite(t_s)) {
+        return;
+    }
+    const float tmo[3] = {s->cfg.dvl_timeout_s, s->cfg.depth_timeout_s,
+                          s->cfg.heading_timeout_s};
+    const uint32_t bit[3] = {INS_HEALTH_DVL_TIMEOUT, INS_HEALTH_DEPTH_TIMEOUT,
+                             INS_HEALTH_HEADING_TIMEOUT};
+    for (int i = 0; i < 3; ++i) {
+        if (!s->seen[i]) {
+            ins_arrived(s, i, t_s); /* the clock starts at the first tick */
+        }
+        if (t_s - s->last_t[i] > tmo[i]) {
+            s->health |= bit[i];
+        } else {
+            s->health &= ~bit[i];
+        }
+    }
+}
+
+void ins_get_output(const ins_t *s, ins_output *out)
+{
+    if (s == NULL || out == NULL) {
+        return;
+    }
+    const euler3f e = euler_from_quat(s->q);
+    const mat3f r = rot_from_quat(s->q);
+    const vec3f vb = m3_mul_tv(&r, v3(s->v[0], s->v[1], s->v[2]));
+    out->eta[0] = s->p[0];
+    out->eta[1] = s->p[1];
+    out->eta[2] = s->p[2];
+    out->eta[3] = e.phi;
+    out->eta[4] = e.theta;
+    out->eta[5] = e.psi;
+    out->nu[0] = vb.x;
+    out->nu[1] = vb.y;
+    out->nu[2] = vb.z;
+    for (int k = 0; k < 3; ++k) {
+        out->nu[3 + k] = s->rate[k];
+        out->vel_ned[k] = s->v[k];
+        out->gyro_bias[k] = s->bg[k];
+        out->accel_bias[k] = s->ba[k];
+        out->accepted[k] = s->accepted[k];
+        out->rejected[k] = s->rejected[k];
+    }
+    for (int i = 0; i < NX; ++i) {
+        out->var_diag[i] = s->P[i][i];
+    }
+    out->health = s->health;
+}
+
+bool ins_healthy(const ins_t *s) { return s != NULL && s->health == 0u; }
+
+void ins_transition_matrix(const ins_t *s, const ins_imu_sample *imu, float dt_s,
+                           float f_out[INS_NX * INS_NX])
+{
+    if (s == NULL || imu == NULL || f_out == NULL) {
+        return;
+    }
+    const vec3f f = v3(imu->accel_mps2[0] - s->ba[0], imu->accel_mps2[1] - s->ba[1],
+                       imu->accel_mps2[2] - s->ba[2]);
+    const mat3f r = rot_from_quat(s->q);
+    ins_fblk b;
+    ins_make_fblk(&r, m3_mul_v(&r, f), dt_s, &b);
+    matn_identity(f_out, NX);
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            f_out[(IA + i) * NX + IG + j] = -b.rd[i][j];
+            f_out[(IV + i) * NX + IA + j] = -b.sd[i][j];
+            f_out[(IV + i) * NX + IB + j] = -b.rd[i][j];
+        }
+        f_out[(IP + i) * NX + IV + i] = dt_s;
+    }
+}
+
+int ins_measurement_jacobians(const ins_t *s, float h_dvl[3 * INS_NX], float h_depth[INS_NX],
+                              float h_heading[INS_NX])
+{
+    if (s == NULL || h_dvl == NULL || h_depth == NULL || h_heading == NULL) {
+        return INS_EARG;
+    }
+    memset(h_dvl, 0, 3u * NX * sizeof h_dvl[0]);
+    memset(h_depth, 0, NX * sizeof h_depth[0]);
+    memset(h_heading, 0, NX * sizeof h_heading[0]);
+    const mat3f r = rot_from_quat(s->q);
+    ins_hrow h[3];
+    ins_dvl_rows(&r, s->v, h);
+    for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < h[i].n; ++k) {
+            h_dvl[i * NX + h[i].idx[k]] = h[i].val[k];
+        }
+    }
+    h_depth[IP + 2] = 1.0f;
+    ins_hrow hh;
+    if (ins_heading_row(&r, &hh)) {
+        for (int k = 0; k < hh.n; ++k) {
+            h_heading[hh.idx[k]] = hh.val[k];
+        }
+    }
+    return 0;
+}
+
+void ins_get_covariance(const ins_t *s, float p_out[INS_NX * INS_NX])
+{
+    if (s == NULL || p_out == NULL) {
+        return;
+    }
+    memcpy(p_out, s->P, sizeof s->P);
+}
+
+quatf ins_get_quat(const ins_t *s) { return (s == NULL) ? quat_identity() : s->q; }

@@ -1,0 +1,238 @@
+/**
+ * @file ins.h
+ * @brief INS strapdown + 15-state error-state Kalman filter aided by DVL, depth and heading
+ *        (paper Sec. 4, Eqs. 36-40; derivation in docs/nav.md).
+ *
+ * Nominal state (float32): attitude quaternion q (Hamilton, body -> NED), NED velocity v (m/s),
+ * NED position p (m), gyro bias bg (rad/s), accelerometer bias ba (m/s^2).
+ * Error state (paper Eq. 37), index table INS_IX_*:
+ *   dx = [dtheta (3, NED-frame attitude error, R_true = Exp(dtheta) R_hat),
+ *         dv (3), dp (3), dbg (3), dba (3)],  x_true = x_hat + dx for the vector parts.
+ *
+ * Assumptions (docs/nav.md): Earth rate and transport rate neglected (flat, non-rotating NED;
+ * 7.3e-5 rad/s is below the gyro's bias instability and is absorbed by the bias estimate);
+ * gravity constant; IMU, DVL and pressure sensor at the vehicle's CO (no lever arms);
+ * measurements are applied at the current INS time (no latency compensation).
+ *
+ * Use: ins_config_default() (tune through ins_param_table()), ins_init(), then either
+ * ins_set_state() or ins_align_static() until it returns 1; then ins_predict() per IMU sample,
+ * ins_update_*() whenever a sample arrives, ins_tick() periodically, ins_get_output().
+ *
+ * Every function is O(1) (bounded by the 15-state size), allocates nothing, does no I/O and
+ * accepts NULL (it then does nothing / returns INS_EARG). The caller owns the ins_t storage
+ * (about 1.2 kB). Not reentrant on the same ins_t.
+ */
+#ifndef ROV_NAV_INS_H
+#define ROV_NAV_INS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "math/rotation.h"
+#include "param/param.h"
+
+/* ---- error-state layout ---- */
+#define INS_NX 15
+#define INS_IX_ATT 0
+#define INS_IX_VEL 3
+#define INS_IX_POS 6
+#define INS_IX_BG 9
+#define INS_IX_BA 12
+
+/* ---- outcome of a measurement update (non-negative; 0 = used) ---- */
+#define INS_ACCEPTED 0
+/** Normalised innovation squared above the chi-square bound: state untouched. */
+#define INS_REJECTED_GATE 1
+/** A NaN/Inf component: rejected before anything is computed, state untouched. */
+#define INS_REJECTED_NONFINITE 2
+/** Aiding switched off (ins.aiding = 0, dead reckoning): state untouched, arrival recorded. */
+#define INS_REJECTED_DISABLED 3
+/** Filter not initialised (no ins_set_state / alignment yet). */
+#define INS_REJECTED_NOT_READY 4
+/** Out of the sensor's physical range (DVL speed above ins.dvl_max_mps). */
+#define INS_REJECTED_RANGE 5
+/** Geometry makes the measurement useless (heading at |pitch| near 90 deg) or the innovation
+ *  covariance is not positive (numerical): state untouched. */
+#define INS_REJECTED_GEOMETRY 6
+
+/* ---- errors (negative) ---- */
+#define INS_EARG (-2)
+#define INS_ECONFIG (-3)
+
+/* ---- health bits (ins_output.health; 0 = healthy) ---- */
+#define INS_HEALTH_NOT_INIT (1u << 0)      /**< no ins_set_state() / alignment yet */
+#define INS_HEALTH_DVL_TIMEOUT (1u << 1)   /**< no valid DVL sample for ins.dvl_timeout_s */
+#define INS_HEALTH_DEPTH_TIMEOUT (1u << 2) /**< no valid depth for ins.depth_timeout_s */
+#define INS_HEALTH_HEADING_TIMEOUT (1u << 3)
+#define INS_HEALTH_IMU_BAD (1u << 4)       /**< last IMU sample or dt invalid (step skipped) */
+#define INS_HEALTH_DVL_REJECTING (1u << 5) /**< ins.reject_limit DVL rejections in a row */
+#define INS_HEALTH_NUMERIC (1u << 6)       /**< state/covariance became non-finite: latched,
+                                                the filter froze; re-initialise */
+
+/* Sensor indices of ins_output.accepted / rejected. */
+#define INS_SENSOR_DVL 0
+#define INS_SENSOR_DEPTH 1
+#define INS_SENSOR_HEADING 2
+
+/** One IMU sample in body axes at CO: angular rate (rad/s) and specific force f = a - g
+ *  (m/s^2; a static level vehicle reads accel = [0, 0, -9.81]). */
+typedef struct {
+    float gyro_rps[3];
+    float accel_mps2[3];
+} ins_imu_sample;
+
+/**
+ * Tunables. Every member is a float named in ins_param_table() ("ins.<name>"); the defaults
+ * (ins_config_default) come from REFERENCE.md section 3 (ADIS16448-class IMU, A50-class DVL,
+ * MS5837 depth, 1 deg heading). Noise densities are continuous-time (per sqrt(Hz)).
+ */
+typedef struct {
+    float aiding;              /**< ins.aiding: 1 = KF corrections on, 0 = pure strapdown */
+    float gravity_mps2;        /**< ins.gravity */
+    float gyro_noise;          /**< ins.gyro_noise: rad/s/sqrt(Hz) (angle random walk) */
+    float accel_noise;         /**< ins.accel_noise: m/s^2/sqrt(Hz) (velocity random walk) */
+    float gyro_bias_rw;        /**< ins.gyro_bias_rw: rad/s^2/sqrt(Hz) */
+    float accel_bias_rw;       /**< ins.accel_bias_rw: m/s^3/sqrt(Hz) */
+    float init_sigma_tilt_rad; /**< ins.init_sigma.tilt: roll and pitch, 1 sigma */
+    float init_sigma_yaw_rad;  /**< ins.init_sigma.yaw */
+    float init_sigma_vel_mps;  /**< ins.init_sigma.vel */
+    float init_sigma_pos_m;    /**< ins.init_sigma.pos */
+    float init_sigma_bg_rps;   /**< ins.init_sigma.gyro_bias */
+    float init_sigma_ba_mps2;  /**< ins.init_sigma.accel_bias */
+    float dvl_sigma_mps;       /**< ins.dvl_sigma_mps: per body axis, 1 sigma */
+    float depth_sigma_m;       /**< ins.depth_sigma_m */
+    float heading_sigma_rad;   /**< ins.heading_sigma_rad */
+    float gate_chi2;           /**< ins.gate_chi2: NIS bound for the scalar sensors (1 dof) */
+    float gate_chi2_dvl;       /**< ins.gate_chi2_dvl: NIS bound for the DVL vector (3 dof) */
+    float dvl_max_mps;         /**< ins.dvl_max_mps: larger |v| is out of range */
+    float dvl_timeout_s;       /**< ins.dvl_timeout_s */
+    float depth_timeout_s;     /**< ins.depth_timeout_s */
+    float heading_timeout_s;   /**< ins.heading_timeout_s */
+    float reject_limit;        /**< ins.reject_limit: consecutive DVL rejections -> health bit */
+    float dt_max_s;            /**< ins.dt_max_s: IMU steps with dt outside (0, dt_max] skipped */
+    float align_samples;       /**< ins.align_samples: static IMU samples averaged */
+    float var_min_att;         /**< ins.var_min.att: rad^2, covariance diagonal floors ... */
+    float var_min_vel;         /**< ins.var_min.vel: (m/s)^2 */
+    float var_min_pos;         /**< ins.var_min.pos: m^2 */
+    float var_min_bg;          /**< ins.var_min.gyro_bias: (rad/s)^2 */
+    float var_min_ba;          /**< ins.var_min.accel_bias: (m/s^2)^2 */
+    float var_max_att;         /**< ins.var_max.att: ... and ceilings */
+    float var_max_vel;         /**< ins.var_max.vel */
+    float var_max_pos;         /**< ins.var_max.pos */
+    float var_max_bg;          /**< ins.var_max.gyro_bias */
+    float var_max_ba;          /**< ins.var_max.accel_bias */
+} ins_config;
+
+/** Filter instance; members are private (read through ins_get_output). */
+typedef struct {
+    ins_config cfg;
+    float var_min[INS_NX], var_max[INS_NX];
+    quatf q;
+    float v[3], p[3], p_comp[3]; /* p_comp: Kahan compensation of the position sums */
+    float bg[3], ba[3];
+    float rate[3]; /* last gyro minus bias */
+    float P[INS_NX][INS_NX];
+    float last_t[3];
+    bool seen[3];
+    bool ready, aiding;
+    uint32_t health;
+    uint32_t accepted[3], rejected[3];
+    uint32_t reject_run;
+    uint32_t imu_bad;
+    /* static alignment accumulators */
+    float al_f[3], al_w[3], al_c, al_s;
+    uint32_t al_n;
+} ins_t;
+
+/** Navigation output for the controller. */
+typedef struct {
+    float eta[6];         /**< [x, y, z, phi, theta, psi] (m, rad; phi, psi in [-pi, pi)) */
+    float nu[6];          /**< body velocity R^T v (m/s) + body rates gyro - bias (rad/s) */
+    float vel_ned[3];     /**< m/s */
+    float var_diag[15];   /**< diagonal of P in the INS_IX_* layout */
+    float gyro_bias[3];   /**< rad/s */
+    float accel_bias[3];  /**< m/s^2 */
+    uint32_t health;      /**< INS_HEALTH_* bits, 0 = healthy */
+    uint32_t accepted[3]; /**< per INS_SENSOR_*: updates used ... */
+    uint32_t rejected[3]; /**< ... and rejected (gate, non-finite, range, geometry) */
+} ins_output;
+
+/** Parameter table of ins_config ("ins.*" names, units, ranges). Never NULL. */
+const param_table *ins_param_table(void);
+
+/** Fills c with the defaults (REFERENCE.md section 3). NULL: nothing. */
+void ins_config_default(ins_config *c);
+
+/**
+ * Copies and checks the configuration (ranges of the param table, floors below ceilings) and
+ * resets the filter: not initialised (INS_HEALTH_NOT_INIT), counters 0.
+ * Returns 0, INS_EARG on NULL, INS_ECONFIG on a bad configuration (s is then not usable).
+ */
+int ins_init(ins_t *s, const ins_config *c);
+
+/**
+ * Initialises from a given state: eta = [x, y, z, phi, theta, psi] (m, rad), NED velocity
+ * (m/s); biases 0, P = diag of the init sigmas. Non-finite input: nothing happens.
+ */
+void ins_set_state(ins_t *s, const float eta[6], const float vel_ned[3]);
+
+/**
+ * Static alignment: feed IMU samples of a vehicle at rest together with the magnetometer
+ * heading (rad) and the measured depth (m). After ins.align_samples samples: roll and pitch
+ * from the mean specific force, psi from the circular mean of the headings, position
+ * [0, 0, depth], velocity 0, gyro bias = mean gyro (Earth rate folds into it), accel bias 0
+ * (not separable from tilt while static). A sample that shows motion (|f| more than 1 m/s^2
+ * from g, or |w| above 0.2 rad/s) restarts the averaging; non-finite samples are ignored.
+ * Returns 1 when aligned (and on every call after), 0 while collecting, INS_EARG on NULL.
+ */
+int ins_align_static(ins_t *s, const ins_imu_sample *imu, float heading_rad, float depth_m);
+
+/**
+ * Strapdown step over dt_s with one IMU sample (held over the step) and error-state covariance
+ * propagation P = F P F^T + Q (block-sparse F, see docs/nav.md). A non-finite sample or dt
+ * outside (0, ins.dt_max_s] is skipped and flagged INS_HEALTH_IMU_BAD. About 900 multiply-adds.
+ */
+void ins_predict(ins_t *s, const ins_imu_sample *imu, float dt_s);
+
+/**
+ * DVL body velocity over ground (m/s) at time t_s (s, same clock as ins_tick). Range check,
+ * 3-dof NIS gate, then three sequential scalar Joseph updates, feedback of dx into the nominal
+ * state, reset of dx. Returns an INS_ACCEPTED / INS_REJECTED_* outcome or INS_EARG.
+ */
+int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s);
+
+/** Depth z (m, down positive). Same contract as ins_update_dvl (1-dof gate). */
+int ins_update_depth(ins_t *s, float depth_m, float t_s);
+
+/** Heading psi (rad, any wrap; the innovation is wrapped to [-pi, pi)). Same contract. */
+int ins_update_heading(ins_t *s, float psi_rad, float t_s);
+
+/** Sensor time-outs (time since the last finite, in-range sample of each aiding sensor, the
+ *  clock starting at the first tick/update after initialisation). No effect on the state. */
+void ins_tick(ins_t *s, float t_s);
+
+/** Copies the estimate out. NULL: nothing. */
+void ins_get_output(const ins_t *s, ins_output *out);
+
+/** health == 0. False on NULL. */
+bool ins_healthy(const ins_t *s);
+
+/* ---- diagnostics (tests, docs): the model matrices at the current nominal state ---- */
+
+/** Dense discrete transition F (row-major 15x15) for the given sample and dt, as used by
+ *  ins_predict (which never forms it). NULL: nothing. */
+void ins_transition_matrix(const ins_t *s, const ins_imu_sample *imu, float dt_s,
+                           float f_out[INS_NX * INS_NX]);
+
+/** Measurement Jacobians at the current state: DVL (3 rows), depth, heading (1 row each),
+ *  row-major 15 wide. Returns 0 or INS_EARG. */
+int ins_measurement_jacobians(const ins_t *s, float h_dvl[3 * INS_NX], float h_depth[INS_NX],
+                              float h_heading[INS_NX]);
+
+/** Copies the covariance P (row-major 15x15). NULL: nothing. */
+void ins_get_covariance(const ins_t *s, float p_out[INS_NX * INS_NX]);
+
+/** Attitude quaternion estimate (body -> NED). Identity on NULL. */
+quatf ins_get_quat(const ins_t *s);
+
+#endif /* ROV_NAV_INS_H */
