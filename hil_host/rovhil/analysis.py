@@ -41,7 +41,7 @@ Tracking errors compare the TRUE pose with the reference: ``e_a = a - a_d`` for
     Number of non-finite values among the ``4 N`` voltage commands (must be 0). Non-finite
     voltages make ``tv_volts`` and ``hf_power_frac`` NaN; they are not silently dropped.
 ``sim_s``
-    Simulated time covered by the log: ``N * dt`` (= ``T + dt``; each cycle is one period).
+    Simulated time spanned by the log: ``T`` (as rov_sil's metrics.json).
 ``wall_s``, ``rt_factor``
     Not knowable from a log: ``None`` unless the log's metrics.json gives them.
 ``controller``, ``scenario``, ``seed``
@@ -232,7 +232,7 @@ def compute_metrics(log: RunLog | Columns) -> dict[str, Any]:
     out["nan_outputs"] = int(sum(np.count_nonzero(~np.isfinite(v)) for v in volts))
 
     meta = (log.metrics or {}) if isinstance(log, RunLog) else {}
-    out["sim_s"] = float(t.shape[0] * sample_interval(t))
+    out["sim_s"] = run_length(t)
     out["wall_s"] = meta.get("wall_s")
     out["rt_factor"] = meta.get("rt_factor")
     out["controller"] = meta.get("controller")
@@ -244,8 +244,8 @@ def compute_metrics(log: RunLog | Columns) -> dict[str, Any]:
 def check_metrics(
     computed: Mapping[str, Any],
     reference: Mapping[str, Any],
-    rtol: float = 1e-6,
-    atol: float = 1e-9,
+    rtol: float = 1e-4,
+    atol: float = 1e-6,
     keys: Sequence[str] = NUMERIC_KEYS,
 ) -> list[str]:
     """Compare two metric dicts key by key; returns one line per mismatch (empty: all agree).
@@ -282,8 +282,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("dirs", nargs="+", metavar="DIR", help="run directory with log.csv")
     parser.add_argument("--check", action="store_true", help="compare with DIR/metrics.json")
-    parser.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (1e-6)")
-    parser.add_argument("--atol", type=float, default=1e-9, help="absolute tolerance (1e-9)")
+    parser.add_argument(
+        "--rtol", type=float, default=1e-4,
+        help="relative tolerance (1e-4: rov_sil logs 6 significant digits, its metrics.json "
+        "is computed from full doubles)",
+    )
+    parser.add_argument("--atol", type=float, default=1e-6, help="absolute tolerance (1e-6)")
     args = parser.parse_args(argv)
     status = 0
     for d in args.dirs:

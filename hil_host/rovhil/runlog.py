@@ -17,6 +17,7 @@ import csv
 import json
 import math
 import os
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -157,13 +158,30 @@ def read_log_csv(path: str | Path, required: Iterable[str] = COLUMNS) -> dict[st
     return columns
 
 
+# C's printf("%g") writes non-finite values as nan, -nan, inf, -inf: not JSON. Accepted as a
+# value (after a ':') and read as float NaN / +-inf, so a short run's "rmse_pos": nan loads.
+_C_NONFINITE = re.compile(r"(:\s*)(-?nan|-?inf(?:inity)?)(\s*[,}\n])", re.IGNORECASE)
+
+
+def _c_nonfinite_to_json(text: str) -> str:
+    def sub(m: re.Match[str]) -> str:
+        token = m.group(2).lower()
+        value = "NaN" if "nan" in token else ("-Infinity" if token.startswith("-") else "Infinity")
+        return f"{m.group(1)}{value}{m.group(3)}"
+
+    return _C_NONFINITE.sub(sub, text)
+
+
 def read_metrics_json(path: str | Path) -> dict[str, Any]:
-    """Read metrics.json (a JSON object). Raises :class:`RunLogError` when missing or malformed."""
+    """Read metrics.json (a JSON object). Raises :class:`RunLogError` when missing or malformed.
+
+    Bare ``nan``/``inf`` values as C's printf writes them are accepted (read as float NaN/inf).
+    """
     path = Path(path)
     if not path.is_file():
         raise RunLogError(f"{path}: metrics file not found")
     try:
-        value = json.loads(path.read_text())
+        value = json.loads(_c_nonfinite_to_json(path.read_text()))
     except json.JSONDecodeError as exc:
         raise RunLogError(f"{path}: not valid JSON ({exc})") from None
     if not isinstance(value, dict):

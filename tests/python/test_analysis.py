@@ -85,6 +85,17 @@ def test_malformed_logs_raise(tmp_path: Path) -> None:
         load_run(d)
 
 
+def test_metrics_json_with_c_style_nan_loads(tmp_path: Path) -> None:
+    d = write_run(tmp_path / "r", make_columns(time_base(1.0)))
+    (d / "metrics.json").write_text(
+        '{\n  "rmse_pos": nan,\n  "max_err_pos": -nan,\n  "tv_volts": inf,\n'
+        '  "scenario": "nan",\n  "seed": 1\n}\n'
+    )
+    m = load_run(d).metrics
+    assert m is not None and math.isnan(m["rmse_pos"]) and math.isnan(m["max_err_pos"])
+    assert m["tv_volts"] == math.inf and m["scenario"] == "nan" and m["seed"] == 1
+
+
 def test_missing_column_in_compute_metrics_is_clear() -> None:
     cols = make_columns(time_base(1.0))
     del cols["volt_2"]
@@ -255,7 +266,7 @@ def test_nan_outputs_counted_and_propagated(tmp_path: Path) -> None:
 
 
 def test_every_metrics_json_key_is_produced_with_meta(tmp_path: Path) -> None:
-    t = np.arange(4000) / 200.0  # 0 .. 19.995 s: 20 s of 200 Hz cycles
+    t = np.arange(4001) / 200.0  # 0 .. 20 s of 200 Hz cycles
     meta = {"controller": "hsmc", "scenario": "paper_helix", "seed": 7, "wall_s": 0.01,
             "rt_factor": 2000.0}
     m = roundtrip(tmp_path, helix_columns(t, 1.0), meta)
