@@ -1,0 +1,197 @@
+/* Thrust allocation: Eq. 9 B matrix, exact allocation when feasible, direction-keeping
+ * saturation, guards, parameters. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "control/alloc.h"
+#include "test_util.h"
+
+static const int k_rows[4] = {0, 1, 2, 5};
+
+static void test_alloc_b_matches_eq9_for_kaxan(void **state)
+{
+    (void)state;
+    alloc_config c;
+    alloc_config_default(&c);
+    alloc_t a;
+    assert_int_equal(alloc_init(&a, &c), ALLOC_OK);
+    /* Eq. 9 with T1 [0,-0.175,-0.10], T2 [0,0.215,-0.10], T3 [0.135,0,0.07], T4 [-0.022,0,0]. */
+    const float x1 = 0.0f, y1 = -0.175f, z1 = -0.10f, y2 = 0.215f, z2 = -0.10f;
+    const float x3 = 0.135f, z3 = 0.07f, x4 = -0.022f, y4 = 0.0f;
+    const float b[6][4] = {{1, 1, 0, 0},       {0, 0, 1, 0},         {0, 0, 0, 1},
+                           {0, 0, -z3, y4},    {z1, z2, 0, -x4},     {-y1, -y2, x3, 0}};
+    (void)x1;
+    for (int i = 0; i < 4; ++i) {
+        float t[4] = {0, 0, 0, 0};
+        t[i] = 1.0f;
+        float tau[6];
+        alloc_forward(&a, t, tau);
+        for (int r = 0; r < 6; ++r) {
+            assert_float_equal((tau[r]), (b[r][i]), 1e-6f);
+        }
+    }
+}
+
+static void test_alloc_reproduces_feasible_tau_on_xyzn(void **state)
+{
+    (void)state;
+    alloc_config c;
+    alloc_config_default(&c);
+    c.weight[0] = 2.0f; /* weights do not matter for a square invertible Bc */
+    alloc_t a;
+    assert_int_equal(alloc_init(&a, &c), ALLOC_OK);
+    test_rng rng = {12345u};
+    for (int k = 0; k < 1000; ++k) {
+        float tau[6];
+        for (int r = 0; r < 6; ++r) {
+            tau[r] = test_rng_uniform(&rng, -40.0f, 40.0f);
+        }
+        tau[5] = test_rng_uniform(&rng, -5.0f, 5.0f);
+        alloc_result res;
+        alloc_solve(&a, tau, &res);
+        if (res.scale < 1.0f) {
+            continue; /* infeasible draw */
+        }
+        float f[6];
+        alloc_forward(&a, res.thrust_n, f);
+        for (int j = 0; j < 4; ++j) {
+            assert_float_equal((f[k_rows[j]]), (tau[k_rows[j]]), 1e-3f);
+            assert_float_equal((res.unallocated[k_rows[j]]), (0.0f), 1e-3f);
+        }
+        /* K and M are not allocated: reported. */
+        assert_float_equal((res.unallocated[3]), (tau[3] - f[3]), 1e-3f);
+        assert_float_equal((res.unallocated[4]), (tau[4] - f[4]), 1e-3f);
+        assert_int_equal(res.sat_mask, 0u);
+        assert_int_equal(res.error_flags, 0u);
+        for (int i = 0; i < 4; ++i) {
+            assert_true(res.thrust_n[i] <= c.fmax_n[i] && res.thrust_n[i] >= c.fmin_n[i]);
+        }
+    }
+}
+
+static void test_alloc_saturated_demand_keeps_direction(void **state)
+{
+    (void)state;
+    alloc_config c;
+    alloc_config_default(&c);
+    alloc_t a;
+    assert_int_equal(alloc_init(&a, &c), ALLOC_OK);
+    const float tau[6] = {600.0f, -150.0f, 80.0f, 3.0f, -2.0f, 40.0f};
+    alloc_result res;
+    alloc_solve(&a, tau, &res);
+    assert_true(res.scale < 1.0f && res.scale > 0.0f);
+    float f[6];
+    alloc_forward(&a, res.thrust_n, f);
+    /* B_c T = scale * tau_c: same direction. */
+    for (int j = 0; j < 4; ++j) {
+        assert_float_equal((f[k_rows[j]]), (res.scale * tau[k_rows[j]]),
+                           1e-3f * fabsf(tau[k_rows[j]]) + 1e-3f);
+        assert_float_equal((res.unallocated[k_rows[j]]), (tau[k_rows[j]] - f[k_rows[j]]), 1e-3f);
+    }
+    /* Every thruster inside its limits, at least one on it. */
+    int on_limit = 0;
+    for (int i = 0; i < 4; ++i) {
+        assert_true(res.thrust_n[i] <= c.fmax_n[i] + 1e-4f);
+        assert_true(res.thrust_n[i] >= c.fmin_n[i] - 1e-4f);
+        if (fabsf(res.thrust_n[i] - c.fmax_n[i]) < 1e-3f ||
+            fabsf(res.thrust_n[i] - c.fmin_n[i]) < 1e-3f) {
+            ++on_limit;
+        }
+    }
+    assert_true(on_limit >= 1);
+    assert_int_equal(res.sat_mask, (1u << 0) | (1u << 1) | (1u << 2) | (1u << 5));
+    /* Only DOFs with a demand are flagged. */
+    const float tau_x[6] = {1000.0f, 0, 0, 0, 0, 0};
+    alloc_solve(&a, tau_x, &res);
+    assert_int_equal(res.sat_mask, 1u << 0);
+    assert_float_equal((res.thrust_n[0] + res.thrust_n[1]), (res.scale * 1000.0f), 1e-2f);
+}
+
+static void test_alloc_refuses_rank_deficient_and_bad_config(void **state)
+{
+    (void)state;
+    alloc_config c;
+    alloc_config_default(&c);
+    alloc_t a;
+    c.pos_m[1][1] = c.pos_m[0][1]; /* both surge thrusters on one line: no yaw from them */
+    assert_int_equal(alloc_init(&a, &c), ALLOC_ERANK);
+    alloc_config_default(&c);
+    c.axis[3][2] = 0.0f;
+    c.axis[3][0] = 1.0f; /* no heave thruster */
+    assert_int_equal(alloc_init(&a, &c), ALLOC_ERANK);
+    alloc_config_default(&c);
+    c.axis[2][1] = 0.5f; /* not unit length */
+    assert_int_equal(alloc_init(&a, &c), ALLOC_ERANGE);
+    alloc_config_default(&c);
+    c.fmax_n[0] = NAN;
+    assert_int_equal(alloc_init(&a, &c), ALLOC_ERANGE);
+    alloc_config_default(&c);
+    c.weight[2] = 0.0f;
+    assert_int_equal(alloc_init(&a, &c), ALLOC_ERANGE);
+    assert_int_equal(alloc_init(NULL, &c), ALLOC_EARG);
+}
+
+static void test_alloc_nonfinite_tau_gives_zero_thrust_and_flag(void **state)
+{
+    (void)state;
+    alloc_config c;
+    alloc_config_default(&c);
+    alloc_t a;
+    assert_int_equal(alloc_init(&a, &c), ALLOC_OK);
+    const float bad[3] = {NAN, INFINITY, -INFINITY};
+    for (int b = 0; b < 3; ++b) {
+        for (int r = 0; r < 6; ++r) {
+            float tau[6] = {10, 10, 10, 0, 0, 1};
+            tau[r] = bad[b];
+            alloc_result res;
+            alloc_solve(&a, tau, &res);
+            assert_int_equal(res.error_flags, ALLOC_ERR_INPUT);
+            for (int i = 0; i < 4; ++i) {
+                assert_float_equal((res.thrust_n[i]), (0.0f), 0.0f);
+            }
+            for (int k = 0; k < 6; ++k) {
+                assert_true(isfinite(res.unallocated[k]));
+            }
+        }
+    }
+}
+
+static void test_alloc_param_names_exist_and_refuse_out_of_range(void **state)
+{
+    (void)state;
+    const param_table *t = alloc_param_table();
+    const char *names[] = {"alloc.t1.x", "alloc.t2.y", "alloc.t3.z", "alloc.t4.fmax",
+                           "alloc.t4.fmin", "alloc.t1.weight", "alloc.t3.ay"};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; ++i) {
+        assert_true(param_find(t, names[i]) >= 0);
+    }
+    alloc_config c;
+    alloc_config_default(&c);
+    assert_int_equal(param_validate(t, &c, NULL), PARAM_OK);
+    assert_int_equal(param_set(t, &c, "alloc.t1.fmin", 5.0f), PARAM_ERANGE);
+    assert_int_equal(param_set(t, &c, "alloc.t1.fmax", -5.0f), PARAM_ERANGE);
+    assert_int_equal(param_set(t, &c, "alloc.t2.fmax", 80.0f), PARAM_OK);
+    assert_float_equal((c.fmax_n[1]), (80.0f), 0.0f);
+    assert_int_equal(param_set(t, &c, "alloc.t3.x", 0.2f), PARAM_OK);
+    assert_float_equal((c.pos_m[2][0]), (0.2f), 0.0f);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_alloc_b_matches_eq9_for_kaxan),
+        cmocka_unit_test(test_alloc_reproduces_feasible_tau_on_xyzn),
+        cmocka_unit_test(test_alloc_saturated_demand_keeps_direction),
+        cmocka_unit_test(test_alloc_refuses_rank_deficient_and_bad_config),
+        cmocka_unit_test(test_alloc_nonfinite_tau_gives_zero_thrust_and_flag),
+        cmocka_unit_test(test_alloc_param_names_exist_and_refuse_out_of_range),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
