@@ -192,7 +192,8 @@ def fig_disturbance(runs: Sequence[Run], steps: Sequence[float] | None = None) -
     t0, t1 = float(ref.t[0]), float(ref.t[-1])
     if steps is None:
         steps = detect_current_steps(ref) or list(DEFAULT_STEPS_S)
-    steps = [s for s in steps if t0 <= s <= t1] or [t0]
+    # A step in the last second (e.g. the current ending at t = 100 s) has nothing to show.
+    steps = [s for s in steps if t0 <= s <= t1 - 1.0] or [t0]
     ncol = len(steps)
     fig, axes = plt.subplots(4, ncol, figsize=(4.5 * ncol + 1, 9), squeeze=False, sharex="col")
     for j, step in enumerate(steps):
@@ -247,7 +248,7 @@ def fig_voltage(runs: Sequence[Run]) -> Figure:
         for lim in (-DAC_LIMIT_V, DAC_LIMIT_V):
             ax.axhline(lim, color="red", linewidth=0.7, linestyle="--")
         for r in runs:
-            ax.plot(r.t, r.log[f"volt_{i}"], **r.style(linewidth=0.8))
+            ax.plot(r.t, r.log[f"volt_{i}"], **r.style(linewidth=0.7, alpha=0.85))
         ax.set_ylabel(f"T{i} armature voltage (V)")
         ax.set_ylim(-DAC_LIMIT_V * 1.1, DAC_LIMIT_V * 1.1)
         ax.grid(True, alpha=0.3)
@@ -261,7 +262,7 @@ def fig_speed(runs: Sequence[Run]) -> Figure:
     fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     for ax, i in zip(axes, (1, 2)):
         for r in runs:
-            ax.plot(r.t, r.log[f"speed_{i}"], **r.style(linewidth=0.8))
+            ax.plot(r.t, r.log[f"speed_{i}"], **r.style(linewidth=0.7, alpha=0.85))
         ax.axhline(0.0, color="black", linewidth=0.6)
         ax.set_ylabel(f"motor {i} speed (V_tach)")
         ax.grid(True, alpha=0.3)
