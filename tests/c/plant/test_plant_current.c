@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -141,6 +142,66 @@ static void test_plant_piecewise_profile_picks_latest_started_segment(void **sta
     rovplant_destroy(p);
 }
 
+/*
+ * Irrotational constant current: the motion relative to the water is the same as without current
+ * (Fossen 2011 Property 8.1), for any attitude and rotation. The vehicle starts with a relative
+ * velocity nu_r0 in a current vc and must match a no-current run started with nu_r0, with its
+ * position offset by vc t. Exercises C_RB's linear-velocity independence and M_A nu_c'.
+ */
+static void test_plant_motion_relative_to_water_is_current_invariant(void **state)
+{
+    static const double vc[3] = {0.3, -0.2, 0.1};
+    static const double eta0[6] = {0.0, 0.0, 0.0, 0.3, -0.2, 0.5};
+    static const double nur0[6] = {0.2, -0.1, 0.05, 0.4, -0.3, 0.6};
+    static const double tau[6] = {20.0, 5.0, -8.0, 1.0, 0.5, 2.0};
+    rovplant *a = pt_create("kaxan");
+    rovplant *b = pt_create("kaxan");
+    double r[9], nua[6], nub[6], ea[6], eb[6];
+    (void)state;
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_int_equal(pt_set(a, "current.profile", 2.0), 0);
+    assert_int_equal(pt_set(a, "current.seg_count", 1.0), 0);
+    assert_int_equal(pt_set(a, "current.seg.1.vn_mps", vc[0]), 0);
+    assert_int_equal(pt_set(a, "current.seg.1.ve_mps", vc[1]), 0);
+    assert_int_equal(pt_set(a, "current.seg.1.vd_mps", vc[2]), 0);
+    assert_int_equal(pt_set(a, "vehicle.rg.x", 0.01), 0); /* CG offset: C_RB off-diagonal */
+    assert_int_equal(pt_set(b, "vehicle.rg.x", 0.01), 0);
+    rovplant_reset(a, eta0, 0u);
+    rovplant_reset(b, eta0, 0u);
+    {
+        const double cf = cos(eta0[3]), sf = sin(eta0[3]), ct = cos(eta0[4]), st = sin(eta0[4]);
+        const double cp = cos(eta0[5]), sp = sin(eta0[5]);
+        const double rr[9] = {cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,
+                              sp * ct, cp * cf + sf * st * sp,  -cp * sf + st * sp * cf,
+                              -st,     ct * sf,                 ct * cf};
+        memcpy(r, rr, sizeof r);
+    }
+    for (int k = 0; k < 6; ++k) {
+        nua[k] = nur0[k];
+    }
+    for (int k = 0; k < 3; ++k) {
+        nua[k] += r[k] * vc[0] + r[3 + k] * vc[1] + r[6 + k] * vc[2]; /* + R^T vc */
+    }
+    assert_int_equal(rovplant_set_nu(a, nua), 0);
+    assert_int_equal(rovplant_set_nu(b, nur0), 0);
+    pt_step_force_n(a, tau, 1e-3, 10000);
+    pt_step_force_n(b, tau, 1e-3, 10000);
+    rovplant_get_eta(a, ea);
+    rovplant_get_eta(b, eb);
+    for (int k = 0; k < 3; ++k) {
+        assert_true(fabs(ea[k] - (eb[k] + vc[k] * 10.0)) < 1e-9);
+        assert_true(fabs(ea[3 + k] - eb[3 + k]) < 1e-9);
+    }
+    rovplant_get_nu(a, nua);
+    rovplant_get_nu(b, nub);
+    for (int k = 3; k < 6; ++k) {
+        assert_true(fabs(nua[k] - nub[k]) < 1e-9);
+    }
+    rovplant_destroy(a);
+    rovplant_destroy(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -148,6 +209,7 @@ int main(void)
         cmocka_unit_test(test_plant_no_current_no_drift),
         cmocka_unit_test(test_plant_paper_profile_eq41_standard_decomposition),
         cmocka_unit_test(test_plant_piecewise_profile_picks_latest_started_segment),
+        cmocka_unit_test(test_plant_motion_relative_to_water_is_current_invariant),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

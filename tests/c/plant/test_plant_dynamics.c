@@ -132,6 +132,41 @@ static void test_plant_passive_kinetic_energy_never_increases(void **state)
     rovplant_destroy(p);
 }
 
+/* Without damping (and without restoring) kinetic energy is conserved: C does no work. */
+static void test_plant_undamped_kinetic_energy_is_conserved(void **state)
+{
+    static const char *const names[12] = {
+        "vehicle.damping_lin.x",      "vehicle.damping_lin.y",     "vehicle.damping_lin.z",
+        "vehicle.damping_lin.phi",    "vehicle.damping_lin.theta", "vehicle.damping_lin.psi",
+        "vehicle.damping_quad.x",     "vehicle.damping_quad.y",    "vehicle.damping_quad.z",
+        "vehicle.damping_quad.phi",   "vehicle.damping_quad.theta", "vehicle.damping_quad.psi"};
+    rovplant *p = pt_create("kaxan");
+    test_rng r = {31337u};
+    double nu[6];
+    (void)state;
+    assert_non_null(p);
+    for (int i = 0; i < 12; ++i) {
+        assert_int_equal(pt_set(p, names[i], 0.0), 0);
+    }
+    assert_int_equal(pt_set(p, "vehicle.rb.z", 0.0), 0);
+    assert_int_equal(pt_set(p, "vehicle.rg.x", 0.02), 0);
+    assert_int_equal(pt_set(p, "vehicle.rb.x", 0.02), 0);
+    random_nu(&r, nu, 1.0, 1.0);
+    assert_int_equal(rovplant_set_nu(p, nu), 0);
+    {
+        const double e0 = pt_kinetic_energy(p);
+        double nu1[6], change = 0.0;
+        pt_step_force_n(p, k_zero6, 1e-3, 10000);
+        rovplant_get_nu(p, nu1);
+        for (int i = 0; i < 6; ++i) {
+            change += fabs(nu1[i] - nu[i]);
+        }
+        assert_true(change > 0.1); /* the motion did change (C acts) */
+        assert_true(fabs(pt_kinetic_energy(p) - e0) < 1e-8 * e0);
+    }
+    rovplant_destroy(p);
+}
+
 /* With restoring, kinetic + potential energy never increases. */
 static void test_plant_passive_total_energy_with_restoring(void **state)
 {
@@ -443,6 +478,7 @@ int main(void)
         cmocka_unit_test(test_plant_mass_matrix_symmetric_and_matches_kaxan),
         cmocka_unit_test(test_plant_dynamics_match_matrix_form),
         cmocka_unit_test(test_plant_passive_kinetic_energy_never_increases),
+        cmocka_unit_test(test_plant_undamped_kinetic_energy_is_conserved),
         cmocka_unit_test(test_plant_passive_total_energy_with_restoring),
         cmocka_unit_test(test_plant_constant_force_gives_linear_damping_velocity),
         cmocka_unit_test(test_plant_constant_force_gives_quadratic_damping_velocity),

@@ -81,6 +81,41 @@ static void test_plant_ideal_imu_is_exact_and_sees_acceleration(void **state)
     rovplant_destroy(p);
 }
 
+/* Steady turn: the IMU sees the centripetal acceleration w x v (and the yaw rate). */
+static void test_plant_ideal_imu_in_steady_turn(void **state)
+{
+    rovplant *p = pt_create("kaxan");
+    static const double nu0[6] = {0.5, 0.0, 0.0, 0.0, 0.0, 0.2};
+    static const double dl[6] = {72.0, 77.0, 95.0, 40.0, 30.0, 30.0};
+    double c[36], tau[6];
+    rovplant_sensors s;
+    int n = 0;
+    (void)state;
+    assert_non_null(p);
+    assert_int_equal(pt_set(p, "sensor.imu.ideal", 1.0), 0);
+    assert_int_equal(rovplant_set_nu(p, nu0), 0);
+    rovplant_get_coriolis(p, nu0, nu0, c);
+    for (int i = 0; i < 6; ++i) {
+        tau[i] = dl[i] * nu0[i];
+        for (int j = 0; j < 6; ++j) {
+            tau[i] += c[i * 6 + j] * nu0[j];
+        }
+    }
+    memset(&s, 0, sizeof s);
+    for (int k = 0; k < 1000; ++k) {
+        rovplant_step_force(p, tau, 1e-3);
+        if (rovplant_poll_sensors(p, &s) & ROVPLANT_SENS_IMU) {
+            assert_true(fabs(s.accel_mps2[0]) < 1e-9);
+            assert_true(fabs(s.accel_mps2[1] - 0.2 * 0.5) < 1e-9);
+            assert_true(fabs(s.accel_mps2[2] + 9.81) < 1e-9);
+            assert_true(fabs(s.gyro_rps[2] - 0.2) < 1e-12);
+            ++n;
+        }
+    }
+    assert_int_equal(n, 200);
+    rovplant_destroy(p);
+}
+
 /* A tilted, static vehicle: gravity seen in body axes, f = -R^T g. */
 static void test_plant_ideal_imu_tilted_static(void **state)
 {
@@ -314,6 +349,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_plant_static_level_imu_reads_minus_g),
         cmocka_unit_test(test_plant_ideal_imu_is_exact_and_sees_acceleration),
+        cmocka_unit_test(test_plant_ideal_imu_in_steady_turn),
         cmocka_unit_test(test_plant_ideal_imu_tilted_static),
         cmocka_unit_test(test_plant_sensors_deterministic_per_seed),
         cmocka_unit_test(test_plant_sensor_rates),
