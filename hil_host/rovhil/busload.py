@@ -1,0 +1,161 @@
+"""CAN bus-load budget from the DBC and a rate table.
+
+Bits per classic CAN data frame with an 11-bit identifier and n data bytes, worst-case bit
+stuffing (Davis et al., "Controller Area Network (CAN) schedulability analysis: refuted,
+revisited and revised", 2007):
+
+    bits(n) = 47 + 8 n + floor((34 + 8 n - 1) / 4)
+
+(47 bits of frame overhead incl. 3 bits interframe space; 34 of them are exposed to stuffing.)
+Load = sum over messages of rate * bits(DLC) / bit rate. The DLCs come from the DBC, the rates
+from the HIL profile below (all telemetry on), which docs/protocol.md documents.
+
+    python -m rovhil.busload [--bitrate 1000000] [--markdown] [--budget 0.35] [--rate NAME=HZ]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+from cantools.database.can import Database
+
+from rovhil import protocol
+
+#: HIL with all telemetry on (Hz). Sporadic commands are budgeted at a generous worst case.
+HIL_RATES_HZ: dict[str, float] = {
+    "ArmCmd": 1.0,
+    "ThrusterCmd": 200.0,
+    "MotorStatus1": 200.0,
+    "MotorStatus2": 200.0,
+    "MotorStatus3": 200.0,
+    "MotorStatus4": 200.0,
+    "HilImuAccel": 200.0,
+    "HilImuGyro": 200.0,
+    "HilDvl": 10.0,
+    "HilDepth": 20.0,
+    "HilHeading": 10.0,
+    "HilTick": 200.0,
+    "HostHeartbeat": 10.0,
+    "ModeCmd": 1.0,
+    "ControllerSel": 1.0,
+    "TrajStart": 1.0,
+    "ParamSet": 20.0,
+    "ParamGet": 20.0,
+    "ParamValue": 40.0,
+    "BoardHeartbeat": 10.0,
+    "NavPosition": 50.0,
+    "NavAttitude": 50.0,
+    "NavVelocity": 50.0,
+    "CtrlTrackErr": 50.0,
+    "CtrlSurface": 50.0,
+}
+
+DEFAULT_BITRATE = 1_000_000
+BUDGET = 0.35
+
+
+def frame_bits(dlc: int) -> int:
+    """Worst-case bits on the wire of a classic CAN frame, 11-bit ID, dlc data bytes."""
+    if not 0 <= dlc <= 8:
+        raise ValueError(f"classic CAN DLC must be 0..8, got {dlc}")
+    return 47 + 8 * dlc + (34 + 8 * dlc - 1) // 4
+
+
+@dataclass(frozen=True)
+class Row:
+    name: str
+    frame_id: int
+    dlc: int
+    rate_hz: float
+    bits: int
+
+    @property
+    def bits_per_s(self) -> float:
+        return self.rate_hz * self.bits
+
+
+def budget_rows(db: Database, rates: Mapping[str, float]) -> list[Row]:
+    """One row per DBC message; every message must have a rate and every rate a message."""
+    names = {m.name for m in db.messages}
+    missing = sorted(names - set(rates))
+    unknown = sorted(set(rates) - names)
+    if missing or unknown:
+        raise ValueError(f"rate table mismatch: no rate for {missing}, unknown {unknown}")
+    return [
+        Row(m.name, m.frame_id, m.length, float(rates[m.name]), frame_bits(m.length))
+        for m in sorted(db.messages, key=lambda m: m.frame_id)
+    ]
+
+
+def bus_load(rows: Sequence[Row], bitrate: float = DEFAULT_BITRATE) -> float:
+    """Fraction of the bus (0..1) the rows occupy at bitrate."""
+    return sum(r.bits_per_s for r in rows) / float(bitrate)
+
+
+def format_table(rows: Sequence[Row], bitrate: float, markdown: bool) -> str:
+    total_frames = sum(r.rate_hz for r in rows)
+    load = bus_load(rows, bitrate)
+    lines = []
+    if markdown:
+        lines.append("| ID | message | DLC | rate (Hz) | bits/frame | kbit/s | load |")
+        lines.append("|---|---|---|---|---|---|---|")
+        for r in rows:
+            lines.append(
+                f"| 0x{r.frame_id:03X} | {r.name} | {r.dlc} | {r.rate_hz:g} | {r.bits} | "
+                f"{r.bits_per_s / 1000:.1f} | {100 * r.bits_per_s / bitrate:.2f} % |"
+            )
+        lines.append(
+            f"| | **total** | | {total_frames:g} | | {sum(r.bits_per_s for r in rows) / 1000:.1f} | "
+            f"**{100 * load:.1f} %** |"
+        )
+    else:
+        lines.append(f"{'ID':>5}  {'message':<15} {'DLC':>3} {'Hz':>7} {'bits':>5} {'kbit/s':>8} {'load':>7}")
+        for r in rows:
+            lines.append(
+                f"0x{r.frame_id:03X}  {r.name:<15} {r.dlc:>3} {r.rate_hz:>7g} {r.bits:>5} "
+                f"{r.bits_per_s / 1000:>8.1f} {100 * r.bits_per_s / bitrate:>6.2f}%"
+            )
+        lines.append(
+            f"total: {total_frames:g} frames/s, {sum(r.bits_per_s for r in rows) / 1000:.1f} kbit/s, "
+            f"load {100 * load:.1f} % of {bitrate / 1e6:g} Mbit/s"
+        )
+    return "\n".join(lines)
+
+
+def _parse_rate(text: str) -> tuple[str, float]:
+    name, sep, hz = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected NAME=HZ, got {text!r}")
+    return name, float(hz)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(
+        prog="python -m rovhil.busload",
+        description="Bus load of the ROV CAN bus: DLCs from the DBC, rates from the HIL profile "
+        "(all telemetry on), worst-case bit stuffing. Exits 1 when the load exceeds the budget.",
+    )
+    ap.add_argument("--dbc", help=f"DBC file (default: ${protocol.DBC_ENV} or the repository's)")
+    ap.add_argument("--bitrate", type=float, default=DEFAULT_BITRATE, help="bit/s (default 1e6)")
+    ap.add_argument("--budget", type=float, default=BUDGET, help="largest accepted load, 0..1 (default 0.35)")
+    ap.add_argument("--rate", type=_parse_rate, action="append", default=[], metavar="NAME=HZ",
+                    help="override one message's rate (repeatable)")
+    ap.add_argument("--markdown", action="store_true", help="print a Markdown table (docs/protocol.md)")
+    args = ap.parse_args(argv)
+    rates = dict(HIL_RATES_HZ)
+    rates.update(dict(args.rate))
+    db = protocol.load_database(args.dbc)
+    rows = budget_rows(db, rates)
+    print(format_table(rows, args.bitrate, args.markdown))
+    load = bus_load(rows, args.bitrate)
+    if load > args.budget:
+        print(f"bus load {100 * load:.1f} % exceeds the budget {100 * args.budget:.0f} %", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
