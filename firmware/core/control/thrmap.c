@@ -46,7 +46,7 @@ void thrmap_config_default(thrmap_config *c)
     c->dz_pos_v = 4.7f;
     c->dz_neg_v = 4.0f;
     c->vmax_v = 10.0f;
-    c->band_n = 0.5f;
+    c->band_n = 2.0f;
     c->eq17_ra_ohm = 0.0f;
     c->eq17_km = 1.0f;
     c->eq17_kb = 1.0f / 0.964f;

@@ -67,7 +67,7 @@ typedef struct {
 /** "thrmap.*" table. Never NULL. */
 const param_table *thrmap_param_table(void);
 /** Model 0 with the values of docs/architecture.md (Km 0.964, KT 3.831, [-4, 4.7] V, 10 V),
- *  band 0.5 N, gains 1, dirs +1, trims 0. */
+ *  band 2 N, gains 1, dirs +1, trims 0. */
 void thrmap_config_default(thrmap_config *c);
 /** Validates and copies c, clears the state. THRMAP_OK, THRMAP_EARG, THRMAP_ERANGE. */
 int thrmap_init(thrmap_t *m, const thrmap_config *c);
