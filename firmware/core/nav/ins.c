@@ -85,10 +85,10 @@ void ins_config_default(ins_config *c)
     c->init_sigma_yaw_rad = 0.035f;   /* 2 deg */
     c->init_sigma_vel_mps = 0.05f;
     c->init_sigma_pos_m = 0.1f;
-    c->init_sigma_bg_rps = 0.005f;    /* turn-on bias up to 0.5 deg/s = 8.7e-3 rad/s */
-    c->init_sigma_ba_mps2 = 0.1f;     /* turn-on bias up to 0.196 m/s^2 */
-    c->dvl_sigma_mps = 0.01f;         /* A50: +-1 mm/s long term; 1 cm/s per ping, margin */
-    c->depth_sigma_m = 0.02f;         /* MS5837 2 mm resolution; waves, density, margin */
+    c->init_sigma_bg_rps = 0.0087f;   /* turn-on bias up to 0.5 deg/s: 1 sigma covers it */
+    c->init_sigma_ba_mps2 = 0.2f;     /* turn-on bias up to 0.196 m/s^2 */
+    c->dvl_sigma_mps = 0.005f;        /* A50: +-1 mm/s long term, a few mm/s per ping */
+    c->depth_sigma_m = 0.01f;         /* MS5837: 2 mm resolution; waves, density: margin */
     c->heading_sigma_rad = 0.0175f;   /* 1 deg RMS */
     c->gate_chi2 = 10.83f;            /* chi2(1) 99.9 % */
     c->gate_chi2_dvl = 16.27f;        /* chi2(3) 99.9 % */
@@ -574,15 +574,22 @@ int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s)
     }
     matn_chol_solve(l, y, w, 3);
     const float nis = y[0] * w[0] + y[1] * w[1] + y[2] * w[2];
-    if (!(nis <= s->cfg.gate_chi2_dvl)) {
+    if (nis <= s->cfg.gate_chi2_dvl) {
+        s->reject_run = 0u;
+        s->health &= ~INS_HEALTH_DVL_REJECTING;
+    } else if (s->reject_run >= (uint32_t)s->cfg.reject_limit) {
+        /* ins.reject_limit rejections in a row: a consistent DVL disagreeing for that long
+         * means the INS has diverged (e.g. a coast with biases beyond the prior), not the DVL.
+         * Apply it ungated, flagged, until a sample passes the gate again. Without this a
+         * diverged filter rejects every sample and never recovers. */
+        s->health |= INS_HEALTH_DVL_REJECTING;
+    } else {
         s->rejected[INS_SENSOR_DVL]++;
         if (++s->reject_run >= (uint32_t)s->cfg.reject_limit) {
             s->health |= INS_HEALTH_DVL_REJECTING;
         }
         return INS_REJECTED_GATE;
     }
-    s->reject_run = 0u;
-    s->health &= ~INS_HEALTH_DVL_REJECTING;
 
     /* Sequential scalar updates: R is diagonal, so this equals the vector update. */
     float dx[NX] = {0};

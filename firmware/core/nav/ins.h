@@ -108,7 +108,9 @@ typedef struct {
     float dvl_timeout_s;       /**< ins.dvl_timeout_s */
     float depth_timeout_s;     /**< ins.depth_timeout_s */
     float heading_timeout_s;   /**< ins.heading_timeout_s */
-    float reject_limit;        /**< ins.reject_limit: consecutive DVL rejections -> health bit */
+    float reject_limit;        /**< ins.reject_limit: after this many consecutive DVL gate
+                                    rejections, DVL samples are applied ungated (health bit
+                                    INS_HEALTH_DVL_REJECTING) until one passes the gate */
     float dt_max_s;            /**< ins.dt_max_s: IMU steps with dt outside (0, dt_max] skipped */
     float align_samples;       /**< ins.align_samples: static IMU samples averaged */
     float var_min_att;         /**< ins.var_min.att: rad^2, covariance diagonal floors ... */
@@ -196,8 +198,8 @@ void ins_predict(ins_t *s, const ins_imu_sample *imu, float dt_s);
 
 /**
  * DVL body velocity over ground (m/s) at time t_s (s, same clock as ins_tick). Range check,
- * 3-dof NIS gate, then three sequential scalar Joseph updates, feedback of dx into the nominal
- * state, reset of dx. Returns an INS_ACCEPTED / INS_REJECTED_* outcome or INS_EARG.
+ * 3-dof NIS gate (bypassed after ins.reject_limit consecutive rejections, see ins_config), then
+ * three sequential scalar Joseph updates, feedback of dx into the nominal state, reset of dx. Returns an INS_ACCEPTED / INS_REJECTED_* outcome or INS_EARG.
  */
 int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s);
 

@@ -164,8 +164,8 @@ static inline void nt_sensors_default(nt_sensors *s, uint64_t seed, double noise
     s->accel_noise = 4e-3 * noise_scale;
     s->gyro_rw = 3.88e-5 * rw_scale;
     s->accel_rw = 6e-3 * rw_scale;
-    s->dvl_sigma = 0.01 * noise_scale;
-    s->depth_sigma = 0.02 * noise_scale;
+    s->dvl_sigma = 0.005 * noise_scale;
+    s->depth_sigma = 0.01 * noise_scale;
     s->head_sigma = 0.0175 * noise_scale;
 }
 

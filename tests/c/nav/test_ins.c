@@ -317,11 +317,29 @@ static void test_ins_static_estimates_gyro_biases_and_vertical_accel_bias(void *
             worst_baz = fmax(worst_baz, fabs(e[INS_IX_BA + 2]) / fabs(ba[2]));
         }
     }
-    print_message("static: worst tilt %.3f deg yaw %.3f deg, after %.0f s: gyro bias rel %.3f, "
+    double e_end[INS_NX];
+    nt_sim_error(&m, e_end);
+    const double end_tilt = fmax(fabs(e_end[0]), fabs(e_end[1]));
+    double rt[3][3];
+    nt_rot(tr.eul0, rt);
+    /* -f_n x dtheta with f_n = [0, 0, -g]: [-g dtheta_y, g dtheta_x]. */
+    const double cx = -NT_G * e_end[1] - (rt[0][0] * e_end[INS_IX_BA] +
+                                          rt[0][1] * e_end[INS_IX_BA + 1] +
+                                          rt[0][2] * e_end[INS_IX_BA + 2]);
+    const double cy = NT_G * e_end[0] - (rt[1][0] * e_end[INS_IX_BA] +
+                                         rt[1][1] * e_end[INS_IX_BA + 1] +
+                                         rt[1][2] * e_end[INS_IX_BA + 2]);
+    const double comb = sqrt(cx * cx + cy * cy);
+    print_message("static: combination %.4f m/s^2, end tilt %.3f deg, worst tilt %.3f deg yaw %.3f deg, after %.0f s: gyro bias rel %.3f, "
                   "accel z rel %.3f\n",
-                  worst_tilt / DEG, worst_yaw / DEG, t_conv, worst_bg, worst_baz);
-    /* The filter explains the unobservable horizontal accel bias as tilt: |ba_h| / g = 0.7 deg. */
-    assert_true(worst_tilt < 1.0 * DEG);
+                  comb, end_tilt / DEG, worst_tilt / DEG, worst_yaw / DEG, t_conv, worst_bg, worst_baz);
+    /* Static, tilt and horizontal accel bias are one observable combination (docs/nav.md):
+     * the tilt accumulated while the unknown gyro bias (0.3-0.4 deg/s) was being estimated and
+     * |ba_h| / g = 0.7 deg are split between the two by the prior, so the tilt error is bounded
+     * (not small), while the observable combination -f_n x dtheta - R dba (the horizontal
+     * velocity-error rate) is small. */
+    assert_true(worst_tilt < 2.0 * DEG);
+    assert_true(comb < 0.1 * sqrt(ba[0] * ba[0] + ba[1] * ba[1]));
     assert_true(worst_yaw < 3.0 * DEG);
     assert_true(worst_bg < 0.10);  /* within 10 % from 120 s on */
     assert_true(worst_baz < 0.10);
@@ -589,6 +607,39 @@ static void test_ins_dvl_outage_30s_coasts_flags_and_recovers(void **state)
     assert_true(err_coast < 20.0);
 }
 
+/* A filter whose velocity is far off (beyond its own P) rejects the DVL, then after
+ * ins.reject_limit rejections in a row takes it ungated, flags it, and recovers. */
+static void test_ins_diverged_filter_recovers_after_reject_limit(void **state)
+{
+    (void)state;
+    ins_config c = default_cfg();
+    nt_traj tr = {NT_STATIC, {0, 0, 10.0}, {0, 0, 0.3}, 0, 1, 0, 0, 0, 0};
+    static nt_sim m;
+    nt_sim_init(&m, &tr, &c, 71u, 1.0, 0.0, false);
+    const float eta[6] = {0, 0, 10.0f, 0, 0, 0.3f};
+    const float vbad[3] = {0.8f, -0.5f, 0.0f}; /* 0.94 m/s off, init sigma 0.05 m/s */
+    ins_set_state(&m.ins, eta, vbad);
+    settle(&m, 0.1);
+    assert_int_equal(m.last_dvl, INS_REJECTED_GATE);
+    bool flagged = false;
+    while (m.t < 30.0) {
+        nt_sim_step(&m);
+        flagged = flagged || (m.ins.health & INS_HEALTH_DVL_REJECTING) != 0u;
+    }
+    ins_output out;
+    ins_get_output(&m.ins, &out);
+    double e[INS_NX];
+    nt_sim_error(&m, e);
+    print_message("recovery: dvl rejected %u accepted %u, vel err %.4f m/s\n", out.rejected[0],
+                  out.accepted[0], sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]));
+    assert_true(flagged);
+    assert_true(out.rejected[0] >= (uint32_t)c.reject_limit);
+    assert_true(out.rejected[0] < 2u * (uint32_t)c.reject_limit);
+    assert_true(ins_healthy(&m.ins));
+    assert_true(sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]) < 0.02);
+    assert_int_equal(m.last_dvl, INS_ACCEPTED);
+}
+
 static void test_ins_heading_innovation_wraps_at_pi(void **state)
 {
     (void)state;
@@ -712,6 +763,7 @@ int main(void)
         cmocka_unit_test(test_ins_aided_beats_dead_reckoning_on_helix),
         cmocka_unit_test(test_ins_dvl_outlier_and_nan_rejected_without_touching_state),
         cmocka_unit_test(test_ins_dvl_outage_30s_coasts_flags_and_recovers),
+        cmocka_unit_test(test_ins_diverged_filter_recovers_after_reject_limit),
         cmocka_unit_test(test_ins_heading_innovation_wraps_at_pi),
         cmocka_unit_test(test_ins_aiding_off_is_pure_strapdown),
         cmocka_unit_test(test_ins_nees_within_chi2_band_over_monte_carlo),
