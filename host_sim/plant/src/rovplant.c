@@ -82,9 +82,14 @@ typedef struct {
 #define P_RNG(n, u, m, lo, hi) {n, u, CF(m), lo, hi, 0u}
 #define P_INT(n, m, lo, hi) {n, "-", CF(m), lo, hi, PF_INT}
 
-#define P_DOF6(pre, u, m)                                                                      \
-    P_NNEG(pre ".x", u, m[0]), P_NNEG(pre ".y", u, m[1]), P_NNEG(pre ".z", u, m[2]),         \
-        P_NNEG(pre ".phi", u, m[3]), P_NNEG(pre ".theta", u, m[4]), P_NNEG(pre ".psi", u, m[5])
+/* m is a member designator inside offsetof(): it cannot be parenthesised. */
+#define P_DOF6(pre, u, m) \
+    P_NNEG(pre ".x", u, m[0]), /* NOLINT(bugprone-macro-parentheses) */ \
+    P_NNEG(pre ".y", u, m[1]), /* NOLINT(bugprone-macro-parentheses) */ \
+    P_NNEG(pre ".z", u, m[2]), /* NOLINT(bugprone-macro-parentheses) */ \
+    P_NNEG(pre ".phi", u, m[3]), /* NOLINT(bugprone-macro-parentheses) */ \
+    P_NNEG(pre ".theta", u, m[4]), /* NOLINT(bugprone-macro-parentheses) */ \
+    P_NNEG(pre ".psi", u, m[5]) /* NOLINT(bugprone-macro-parentheses) */
 
 #define P_THR(n, i)                                                                            \
     P_RNG("thruster." #n ".efficiency", "-", thr[i].eff, 0.0, 2.0),                           \
@@ -607,7 +612,7 @@ static void deriv(const rovplant *p, double t, const double x[NX], const plant_i
             dx[13 + i] = (in->mode == IN_VOLTS) ? (c->km * in->u[i] - x[13 + i]) / c->tau_s : 0.0;
         }
         for (int k = 0; k < 6; ++k) {
-            const double *b = &p->bmat[k * NTHR];
+            const double *b = &p->bmat[(size_t)k * NTHR];
             tau[k] = b[0] * f[0] + b[1] * f[1] + b[2] * f[2] + b[3] * f[3];
         }
     }
@@ -688,14 +693,14 @@ static void deriv(const rovplant *p, double t, const double x[NX], const plant_i
     }
 
     for (int i = 0; i < 6; ++i) {
-        const double *mi = &p->minv[i * 6];
+        const double *mi = &p->minv[(size_t)i * 6u];
         dx[7 + i] = mi[0] * rhs[0] + mi[1] * rhs[1] + mi[2] * rhs[2] + mi[3] * rhs[3] +
                     mi[4] * rhs[4] + mi[5] * rhs[5];
     }
 
     /* Kinematics (Eq. 7): p' = R v, q' = 0.5 q (x) [0, w]. */
     for (int k = 0; k < 3; ++k) {
-        dx[k] = r[k * 3] * v[0] + r[k * 3 + 1] * v[1] + r[k * 3 + 2] * v[2];
+        dx[k] = r[3 * k + 0] * v[0] + r[3 * k + 1] * v[1] + r[3 * k + 2] * v[2];
     }
     {
         const double *q = &x[3];
