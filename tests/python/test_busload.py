@@ -46,3 +46,12 @@ def test_cli_help_and_budget_exit_codes() -> None:
     assert over.returncode == 1
     md = subprocess.run(run + ["--markdown"], capture_output=True, text=True)
     assert md.stdout.startswith("| ID |")
+
+
+def test_docs_budget_table_is_the_tools_output() -> None:
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "protocol.md").read_text()
+    rows = busload.budget_rows(protocol.load_database(), busload.HIL_RATES_HZ)
+    table = busload.format_table(rows, 1_000_000, markdown=True)
+    assert table in doc, "docs/protocol.md bus-load table is stale: paste `python -m rovhil.busload --markdown`"
