@@ -74,6 +74,9 @@ def load_library() -> ctypes.CDLL:
     global _LIB
     if _LIB is not None:
         return _LIB
+    env = os.environ.get("ROVPLANT_LIB")
+    if env and not Path(env).is_file():
+        raise FileNotFoundError(f"ROVPLANT_LIB={env} is not a file (build it with `make native`)")
     tried = _candidates()
     path = next((p for p in tried if p.is_file()), None)
     if path is None:
