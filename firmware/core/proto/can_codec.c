@@ -10,7 +10,8 @@
  */
 #include "proto/can_codec.h"
 
-#include "generated/rov_can.c"
+/* Deviation: a .c include, on purpose (see above). */
+#include "generated/rov_can.c" /* NOLINT(bugprone-suspicious-include) */
 
 #define CAN_CODEC_ROW(name, id, len, is_e2e, did) {(id), (len), ((is_e2e) != 0), (did)},
 

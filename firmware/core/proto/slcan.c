@@ -170,7 +170,8 @@ int slcan_encode(const slcan_frame *frame, char *buf, size_t cap)
         return SLCAN_ENOSPACE;
     }
     size_t k = 0;
-    buf[k++] = frame->rtr ? (frame->extended ? 'R' : 'r') : (frame->extended ? 'T' : 't');
+    static const char letter[2][2] = {{'t', 'T'}, {'r', 'R'}}; /* [rtr][extended] */
+    buf[k++] = letter[frame->rtr ? 1 : 0][frame->extended ? 1 : 0];
     for (size_t i = id_digits; i > 0u; i--) {
         buf[k++] = digits[(frame->id >> (4u * (i - 1u))) & 0xFu];
     }
