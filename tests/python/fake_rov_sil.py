@@ -1,0 +1,121 @@
+"""A stand-in for rov_sil that follows its command-line contract (issue 6), for testing the
+campaign orchestration without the real binary: deterministic metrics from the inputs, range
+checks, and switches for failure modes.
+
+    fake.nan = 1      -> non-finite outputs, metrics.json with nan_outputs > 0, exit 3
+    fake.sleep = S    -> sleep S seconds before writing (time-outs)
+    fake.crash = 1    -> exit 1 with a message and no metrics.json
+The environment variable FAKE_SIL_COUNT=FILE appends one line per run to FILE (to count runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import configparser
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+PARAMS = {
+    # name: (value, unit, lo, hi); lo/hi None = plant parameter without a range
+    "vehicle.mass": (115.0, "kg", None, None),
+    "vehicle.added_mass.x": (20.0, "kg", None, None),
+    "vehicle.added_mass.y": (30.0, "kg", None, None),
+    "vehicle.damping_lin.x": (40.0, "N s/m", None, None),
+    "vehicle.damping_lin.y": (50.0, "N s/m", None, None),
+    "current.va_mps": (0.5, "m/s", None, None),
+    "hsmc.kd.x": (500.0, "N s/m", 0.0, 1e5),
+    "hsmc.kd.psi": (50.0, "N m s/rad", 0.0, 1e5),
+    "hsmc.alpha.x": (1.0, "1/s", 0.01, 100.0),
+    "hsmc.gamma.x": (0.1, "m/s^2", 0.0, 100.0),
+    "sta.k1.x": (100.0, "N/(m/s)^0.5", 0.0, 1e5),
+    "pid.kp.x": (550.0, "N/m", 0.0, 1e5),
+    "fake.nan": (0.0, "-", 0.0, 1.0),
+    "fake.sleep": (0.0, "s", 0.0, 100.0),
+    "fake.crash": (0.0, "-", 0.0, 1.0),
+}
+
+
+def main() -> int:
+    p = argparse.ArgumentParser()
+    p.add_argument("--scenario")
+    p.add_argument("--controller", default="hsmc")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--out")
+    p.add_argument("--set", action="append", default=[])
+    p.add_argument("--duration", type=float)
+    p.add_argument("--gains")
+    p.add_argument("--list-params", action="store_true")
+    p.add_argument("--truth-feedback", action="store_true")
+    p.add_argument("--no-kf", action="store_true")
+    p.add_argument("--no-log", action="store_true")
+    a = p.parse_args()
+    if a.list_params:
+        print(f"# name value unit [min, max]   (scenario {a.scenario or 'paper_helix'})")
+        print("sil.vehicle kaxan")
+        for n, (v, u, lo, hi) in PARAMS.items():
+            print(f"{n} {v:.9g} {u}" + ("" if lo is None else f" [{lo:g}, {hi:g}]"))
+        return 0
+    if a.controller not in ("hsmc", "sta", "pid"):
+        print(f"rov_sil: error: unknown controller '{a.controller}'", file=sys.stderr)
+        return 1
+    if a.scenario not in ("paper_helix", "square") and not Path(str(a.scenario)).is_file():
+        print(f"rov_sil: error: unknown scenario '{a.scenario}'", file=sys.stderr)
+        return 1
+    values = {n: v[0] for n, v in PARAMS.items()}
+    sets = list(a.set)
+    if a.gains:
+        cp = configparser.ConfigParser()
+        cp.read(a.gains)
+        sets = [f"{s}.{k}={v}" for s in cp.sections() for k, v in cp[s].items()] + sets
+    for s in sets:
+        name, _, text = s.partition("=")
+        if name not in PARAMS:
+            print(f"rov_sil: error: --set {s}: unknown parameter '{name}'", file=sys.stderr)
+            return 1
+        v = float(text)
+        lo, hi = PARAMS[name][2], PARAMS[name][3]
+        if lo is not None and not lo <= v <= hi:
+            print(f"rov_sil: error: --set {s}: {v:g} outside [{lo:g}, {hi:g}]", file=sys.stderr)
+            return 1
+        values[name] = v
+    if os.environ.get("FAKE_SIL_COUNT"):
+        with open(os.environ["FAKE_SIL_COUNT"], "a") as f:
+            f.write(" ".join(sys.argv[1:]) + "\n")
+    if values["fake.sleep"] > 0:
+        time.sleep(values["fake.sleep"])
+    if values["fake.crash"] > 0:
+        print("rov_sil: error: simulated crash", file=sys.stderr)
+        return 1
+    blob = json.dumps([a.scenario, a.controller, a.seed, sorted(values.items()), a.duration,
+                       a.truth_feedback, a.no_kf]).encode()
+    h = int(hashlib.sha256(blob).hexdigest()[:8], 16) / 0xFFFFFFFF
+    ctl_scale = {"hsmc": 1.0, "sta": 1.3, "pid": 1.1}[a.controller]
+    mass = values["vehicle.mass"] / 115.0
+    kd = values["hsmc.kd.x"] / 500.0 if a.controller == "hsmc" else 1.0
+    base = 0.01 * ctl_scale * mass * (1.0 + values["current.va_mps"]) / kd ** 0.5 \
+        * (1.0 + 0.1 * h)
+    nan = values["fake.nan"] > 0
+    m = {
+        "iae_x": base, "iae_y": 1.1 * base, "iae_z": 0.5 * base, "iae_psi": 0.2 * base,
+        "mse_x": base ** 2, "mse_y": base ** 2, "mse_z": base ** 2, "mse_psi": base ** 2,
+        "rmse_pos": 2 * base, "max_err_pos": 5 * base, "nav_rmse_pos": 0.05 + 0.01 * h,
+        "tv_volts": 3.0 * kd * ctl_scale, "hf_power_frac": 0.1 * h, "reversals_per_10s": 2.0,
+        "saturation_frac": 0.01 * h, "nan_outputs": 12 if nan else 0,
+        "sim_s": a.duration or 100.0, "wall_s": 0.01, "rt_factor": 1e4,
+        "controller": a.controller, "scenario": a.scenario, "seed": a.seed,
+    }
+    if nan:
+        m["rmse_pos"] = math.nan
+    Path(a.out).mkdir(parents=True, exist_ok=True)
+    text = json.dumps(m, indent=2).replace("NaN", "nan")  # as C's printf writes it
+    (Path(a.out) / "metrics.json").write_text(text)
+    return 3 if nan else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
