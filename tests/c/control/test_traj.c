@@ -113,6 +113,35 @@ static void test_traj_helix_starts_at_rest_and_has_paper_geometry(void **state)
     assert_c2(&t, 60.0f, 2e-3f, 2e-3f);
 }
 
+static void test_traj_helix_port_turn_and_fixed_heading(void **state)
+{
+    (void)state;
+    traj_config c;
+    traj_config_default(&c);
+    c.helix_dir = -1.0f;
+    for (int mode = 0; mode < 2; ++mode) {
+        c.helix_heading_mode = (float)mode;
+        traj_t t;
+        start(&t, &c);
+        assert_at_rest_at_start(&t);
+        assert_c2(&t, 50.0f, 2e-3f, 2e-3f);
+        traj_ref r;
+        traj_eval(&t, 10.0f + 20.0f, &r);
+        const float w = -ROV_TWO_PI_F / 40.0f;
+        if (mode == 0) {
+            assert_float_equal((r.eta_dot[5]), (w), 1e-6f);
+            assert_float_equal((angle_wrap_pi(atan2f(r.eta_dot[1], r.eta_dot[0]) - r.eta[5])),
+                               (0.0f), 1e-3f);
+        } else {
+            assert_float_equal((r.eta[5]), (k_eta0[5]), 1e-6f);
+            assert_float_equal((r.eta_dot[5]), (0.0f), 0.0f);
+        }
+        /* Port turn: the velocity rotates counter-clockwise seen from above (psi decreasing). */
+        const float cross = r.eta_dot[0] * r.eta_ddot[1] - r.eta_dot[1] * r.eta_ddot[0];
+        assert_true(cross < 0.0f);
+    }
+}
+
 static void test_traj_square_is_c2_and_closes(void **state)
 {
     (void)state;
@@ -275,6 +304,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_traj_helix_starts_at_rest_and_has_paper_geometry),
+        cmocka_unit_test(test_traj_helix_port_turn_and_fixed_heading),
         cmocka_unit_test(test_traj_square_is_c2_and_closes),
         cmocka_unit_test(test_traj_waypoints_reach_last_and_are_c2),
         cmocka_unit_test(test_traj_hold_step_and_ramp),
