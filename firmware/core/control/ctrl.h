@@ -37,7 +37,8 @@
  * A non-finite result (impossible with validated gains) also gives tau = 0 and resets the
  * integrators. Outputs are never NaN.
  *
- * Cost: O(1), a few dozen flops and 8 transcendental calls; no allocation, no globals.
+ * Cost: O(1): about 150 flops, 20 sinf/cosf (J and J^T) and, for HSMC, 4 expf + 4 tanhf;
+ * no allocation, no globals, no loops that depend on data.
  */
 #ifndef ROV_CONTROL_CTRL_H
 #define ROV_CONTROL_CTRL_H

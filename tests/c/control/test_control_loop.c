@@ -105,7 +105,7 @@ static chain_result run_chain(ctrl_kind kind, double current_mps, double duratio
             alloc_forward(&a, ff, tau); /* Eq. 9 */
             const double cp = cos(psi), sp = sin(psi);
             const double rel[4] = {nu[0] - cp * vc, nu[1] + sp * vc, nu[2], nu[3]};
-            const double tq[4] = {tau[0], tau[1], tau[2], tau[5]};
+            const double tq[4] = {(double)tau[0], (double)tau[1], (double)tau[2], (double)tau[5]};
             for (int i = 0; i < 4; ++i) {
                 nu[i] += h * (tq[i] - damp[i] * rel[i]) / mass[i];
             }
