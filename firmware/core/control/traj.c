@@ -325,10 +325,14 @@ static void traj_poly(const traj_t *t, float sg, float p[4], float p1[4], float 
         return;
     }
     if (sg >= t->seg_t[n]) {
+        /* At or past the end. Keep the last slope as d/dsigma: the path clock's own rate brings
+         * the time derivatives to 0, and near the end sigma can round onto seg_t[n] while
+         * sigma' is still (barely) non-zero. */
         const uint32_t k = n - 1u;
         const float d = t->seg_t[n] - t->seg_t[k];
         for (int j = 0; j < 4; ++j) {
             p[j] = t->seg_a[k][j] + t->seg_v[k][j] * d;
+            p1[j] = t->seg_v[k][j];
         }
         return;
     }

@@ -49,16 +49,18 @@ static void assert_c2(const traj_t *t, float dur, float dtol, float ddtol)
     traj_eval(t, 10.0f, &prev);
     for (float tt = 10.0f + 0.01f; tt < 10.0f + dur; tt += 0.01f) {
         traj_ref a, b, m;
-        traj_eval(t, tt - h, &a);
-        traj_eval(t, tt + h, &b);
+        const float ta = tt - h, tb = tt + h;
+        const float h2 = tb - ta; /* the span float time really has (exact subtraction) */
+        traj_eval(t, ta, &a);
+        traj_eval(t, tb, &b);
         traj_eval(t, tt, &m);
         for (int i = 0; i < 6; ++i) {
             float dp = b.eta[i] - a.eta[i];
             if (i == 5) {
                 dp = angle_wrap_pi(dp);
             }
-            assert_true(fabsf(dp / (2.0f * h) - m.eta_dot[i]) < dtol);
-            assert_true(fabsf((b.eta_dot[i] - a.eta_dot[i]) / (2.0f * h) - m.eta_ddot[i]) <
+            assert_true(fabsf(dp / h2 - m.eta_dot[i]) < dtol);
+            assert_true(fabsf((b.eta_dot[i] - a.eta_dot[i]) / h2 - m.eta_ddot[i]) <
                         ddtol);
             /* No jumps of velocity or acceleration: samples 2 ms apart differ by less than
              * a jerk of 10 (rad or m)/s^3 allows, and 10 ms apart likewise. */
@@ -148,15 +150,17 @@ static void test_traj_square_is_c2_and_closes(void **state)
     traj_config c;
     traj_config_default(&c);
     c.kind = (float)TRAJ_SQUARE;
-    for (int mode = 0; mode < 2; ++mode) {
-        c.square_heading_mode = (float)mode;
+    for (int mode = 0; mode < 3; ++mode) {
+        c.square_heading_mode = (float)(mode & 1);
+        c.square_laps = (mode == 2) ? 2.0f : 1.0f; /* the SIL's square.ini: 2 laps */
         traj_t t;
         start(&t, &c);
         assert_at_rest_at_start(&t);
-        /* 4 sides of 4 m at 0.2 m/s = 80 s of path clock + 5 s of ramps. */
-        assert_c2(&t, 90.0f, 3e-3f, 3e-3f);
+        /* 4 sides of 4 m at 0.2 m/s = 80 s of path clock per lap + 5 s of ramps. */
+        const float dur = 80.0f * c.square_laps + c.ramp_s;
+        assert_c2(&t, dur + 5.0f, 3e-3f, 3e-3f);
         traj_ref r;
-        traj_eval(&t, 10.0f + 80.0f + c.ramp_s + 1.0f, &r);
+        traj_eval(&t, 10.0f + dur + 1.0f, &r);
         assert_float_equal((r.eta[0]), (k_eta0[0]), 1e-3f);
         assert_float_equal((r.eta[1]), (k_eta0[1]), 1e-3f);
         assert_float_equal((r.eta_dot[0]), (0.0f), 1e-6f);
@@ -204,6 +208,39 @@ static void test_traj_waypoints_reach_last_and_are_c2(void **state)
         }
         assert_float_equal((r.eta_dot[0]), (0.0f), 1e-6f);
     }
+}
+
+/* The SIL's direction_change scenario: 6 m forward and straight back (a 180 deg reversal inside
+ * one blend). The blended reference still reaches the turning point, at rest there, and is C2. */
+static void test_traj_waypoint_reversal_reaches_turning_point(void **state)
+{
+    (void)state;
+    traj_config c;
+    traj_config_default(&c);
+    c.kind = (float)TRAJ_WAYPOINTS;
+    c.wp_relative = 1.0f;
+    c.wp_count = 2.0f;
+    c.wp_speed_mps = 0.3f;
+    c.wp_heading_mode = 1.0f;
+    c.wp[0][0] = 6.0f;
+    c.wp[1][0] = 0.0f;
+    traj_t t;
+    start(&t, &c);
+    assert_at_rest_at_start(&t);
+    assert_c2(&t, 60.0f, 3e-3f, 3e-3f);
+    float fwd_max = -1e9f;
+    for (float tt = 10.0f; tt < 60.0f; tt += 0.005f) {
+        traj_ref r;
+        traj_eval(&t, tt, &r);
+        const float fwd = (r.eta[0] - k_eta0[0]) * cosf(k_eta0[5]) +
+                          (r.eta[1] - k_eta0[1]) * sinf(k_eta0[5]);
+        fwd_max = fmaxf(fwd_max, fwd);
+    }
+    assert_float_equal((fwd_max), (6.0f), 2e-3f);
+    traj_ref r;
+    traj_eval(&t, 500.0f, &r);
+    assert_float_equal((r.eta[0]), (k_eta0[0]), 1e-3f);
+    assert_float_equal((r.eta[1]), (k_eta0[1]), 1e-3f);
 }
 
 static void test_traj_hold_step_and_ramp(void **state)
@@ -307,6 +344,7 @@ int main(void)
         cmocka_unit_test(test_traj_helix_port_turn_and_fixed_heading),
         cmocka_unit_test(test_traj_square_is_c2_and_closes),
         cmocka_unit_test(test_traj_waypoints_reach_last_and_are_c2),
+        cmocka_unit_test(test_traj_waypoint_reversal_reaches_turning_point),
         cmocka_unit_test(test_traj_hold_step_and_ramp),
         cmocka_unit_test(test_traj_refuses_bad_config_and_stays_finite),
         cmocka_unit_test(test_traj_param_names_exist),
