@@ -566,7 +566,7 @@ int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s)
             sm[3 * i + j] = m;
             sm[3 * j + i] = m;
         }
-        sm[4 * i] += rr;
+        sm[(size_t)i * 4u] += rr;
     }
     if (matn_cholesky(l, sm, 3) != MATN_OK) {
         s->rejected[INS_SENSOR_DVL]++;
@@ -761,7 +761,7 @@ int ins_measurement_jacobians(const ins_t *s, float h_dvl[3 * INS_NX], float h_d
     if (s == NULL || h_dvl == NULL || h_depth == NULL || h_heading == NULL) {
         return INS_EARG;
     }
-    memset(h_dvl, 0, 3u * NX * sizeof h_dvl[0]);
+    memset(h_dvl, 0, sizeof h_dvl[0] * 3u * NX);
     memset(h_depth, 0, NX * sizeof h_depth[0]);
     memset(h_heading, 0, NX * sizeof h_heading[0]);
     const mat3f r = rot_from_quat(s->q);

@@ -86,7 +86,7 @@ static inline void nt_rot(const double e[3], double r[3][3])
 
 static inline void nt_rot_from_quat(quatf qf, double r[3][3])
 {
-    const double w = qf.w, x = qf.x, y = qf.y, z = qf.z;
+    const double w = (double)qf.w, x = (double)qf.x, y = (double)qf.y, z = (double)qf.z;
     r[0][0] = 1 - 2 * (y * y + z * z);
     r[0][1] = 2 * (x * y - w * z);
     r[0][2] = 2 * (x * z + w * y);

@@ -162,8 +162,8 @@ static void test_ins_transition_matrix_matches_finite_difference(void **state)
     double r0[3][3], v0[3], p0[3], zero[3] = {0, 0, 0};
     nt_rot_from_quat(ins_get_quat(&s), r0);
     for (int k = 0; k < 3; ++k) {
-        v0[k] = vel[k];
-        p0[k] = eta[k];
+        v0[k] = (double)vel[k];
+        p0[k] = (double)eta[k];
     }
     double r1[3][3], v1[3], p1[3];
     strap_d(r0, v0, p0, zero, zero, &imu, dt, r1, v1, p1);
