@@ -12,13 +12,14 @@ PY := $(VENV)/bin/python
 CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 .PHONY: all setup native native-asan native-release test test-c test-asan test-py firmware \
-        lint sil bench clean help
+        lint sil sil-ablation bench clean help
 
 all: native
 
 help:
 	@echo "make sil        run paper_helix for hsmc, sta, pid; table + figures in build/sil/"
 	@echo "make test       all tests (native, ASan+UBSan, firmware build, Python)"
+	@echo "make sil-ablation  truth feedback / INS only / INS+KF / no dead-zone compensation"
 	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
 	@echo "make lint       cppcheck (+ clang-tidy if installed)"
 	@echo "make bench      benchmarks -> build/bench/results.json"
@@ -60,8 +61,11 @@ firmware: setup
 lint: setup native
 	tools/lint.sh
 
-sil: setup
-	@echo "make sil: the SIL runner is not built yet (issue: SIL)." >&2; exit 1
+sil: native
+	tools/sil.sh
+
+sil-ablation: native
+	tools/sil_ablation.sh
 
 bench: native-release
 	tools/bench.sh

@@ -14,8 +14,11 @@ function(rov_core_module name)
   if(NOT CMAKE_CROSSCOMPILING)
     target_link_libraries(rov_${name} PUBLIC m)
   endif()
-  # -fPIC so the core can also go into the plant/SIL shared libraries.
-  set_target_properties(rov_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # -fPIC natively so the core can also go into shared libraries (Python bindings); never on
+  # the target, where PIC would move const tables from flash into RAM.
+  if(NOT CMAKE_CROSSCOMPILING)
+    set_target_properties(rov_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  endif()
   rov_warnings(rov_${name})
 endfunction()
 

@@ -1,0 +1,345 @@
+#include "app/app.h"
+
+#include <math.h>
+#include <string.h>
+
+static const param_desc k_app_desc[] = {
+    {"app.align_s", "s", offsetof(app_config, align_s), 0.1f, 60.0f},
+    {"app.sensor_timeout_s", "s", offsetof(app_config, sensor_timeout_s), 0.005f, 10.0f},
+    {"app.max_imu_dt_s", "s", offsetof(app_config, max_imu_dt_s), 0.001f, 1.0f},
+    {"app.auto_start", "", offsetof(app_config, auto_start), 0.0f, 1.0f},
+};
+static const param_table k_app_table = {k_app_desc, sizeof k_app_desc / sizeof k_app_desc[0]};
+
+/* The named tables of app_params, in listing order, with the offset of the struct each
+ * describes. Parameter indices (CAN) run through them in this order. */
+typedef struct {
+    const param_table *(*table)(void);
+    size_t offset;
+} app_table_ref;
+
+static const param_table *app_own_table(void) { return &k_app_table; }
+
+static const app_table_ref k_tables[] = {
+    {app_own_table, offsetof(app_params, app)},
+    {ins_param_table, offsetof(app_params, ins)},
+    {traj_param_table, offsetof(app_params, traj)},
+    {ctrl_param_table, offsetof(app_params, ctrl)},
+    {alloc_param_table, offsetof(app_params, alloc)},
+    {thrmap_param_table, offsetof(app_params, thrmap)},
+};
+#define APP_N_TABLES (sizeof k_tables / sizeof k_tables[0])
+
+void app_params_default(app_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->app.align_s = 1.0f;
+    p->app.sensor_timeout_s = 0.1f;
+    p->app.max_imu_dt_s = 0.05f;
+    p->app.auto_start = 1.0f;
+    ins_config_default(&p->ins);
+    traj_config_default(&p->traj);
+    ctrl_config_default(&p->ctrl);
+    alloc_config_default(&p->alloc);
+    thrmap_config_default(&p->thrmap);
+}
+
+int app_param_set(app_params *p, const char *name, float value)
+{
+    for (size_t i = 0; i < APP_N_TABLES; ++i) {
+        const param_table *t = k_tables[i].table();
+        if (param_find(t, name) >= 0) {
+            return param_set(t, (char *)p + k_tables[i].offset, name, value);
+        }
+    }
+    return PARAM_ENOTFOUND;
+}
+
+int app_param_get(const app_params *p, const char *name, float *value)
+{
+    for (size_t i = 0; i < APP_N_TABLES; ++i) {
+        const param_table *t = k_tables[i].table();
+        if (param_find(t, name) >= 0) {
+            return param_get(t, (const char *)p + k_tables[i].offset, name, value);
+        }
+    }
+    return PARAM_ENOTFOUND;
+}
+
+size_t app_param_count(void)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < APP_N_TABLES; ++i) {
+        n += k_tables[i].table()->count;
+    }
+    return n;
+}
+
+int app_param_info(const app_params *p, size_t i, const char **name, const char **unit,
+                   float *value, float *min, float *max)
+{
+    for (size_t k = 0; k < APP_N_TABLES; ++k) {
+        const param_table *t = k_tables[k].table();
+        if (i < t->count) {
+            const param_desc *d = &t->desc[i];
+            *name = d->name;
+            *unit = d->unit;
+            *min = d->min;
+            *max = d->max;
+            return param_get(t, (const char *)p + k_tables[k].offset, d->name, value);
+        }
+        i -= t->count;
+    }
+    return PARAM_ENOTFOUND;
+}
+
+static int app_validate(const app_params *p)
+{
+    for (size_t i = 0; i < APP_N_TABLES; ++i) {
+        if (param_validate(k_tables[i].table(), (const char *)p + k_tables[i].offset, NULL) !=
+            PARAM_OK) {
+            return PARAM_ERANGE;
+        }
+    }
+    return 0;
+}
+
+int app_init(app_t *a, const app_params *p, ctrl_kind kind)
+{
+    memset(a, 0, sizeof *a);
+    int rc = app_validate(p);
+    if (rc < 0) {
+        return rc;
+    }
+    a->p = *p;
+    a->kind = kind;
+    if ((rc = ins_init(&a->ins, &a->p.ins)) < 0) {
+        return rc;
+    }
+    if ((rc = traj_init(&a->traj, &a->p.traj)) < 0) {
+        return rc;
+    }
+    if ((rc = ctrl_init(&a->ctrl, &a->p.ctrl, kind)) < 0) {
+        return rc;
+    }
+    if ((rc = alloc_init(&a->alloc, &a->p.alloc)) < 0) {
+        return rc;
+    }
+    if ((rc = thrmap_init(&a->thrmap, &a->p.thrmap)) < 0) {
+        return rc;
+    }
+    a->mode = APP_MODE_ALIGNING;
+    return 0;
+}
+
+void app_push_imu(app_t *a, const ins_imu_sample *imu, float t_s)
+{
+    if (a->imu_count >= APP_IMU_FIFO) {
+        /* The loop fell behind by more than the FIFO: drop the oldest so the newest is kept. */
+        memmove(&a->imu[0], &a->imu[1], sizeof a->imu[0] * (APP_IMU_FIFO - 1u));
+        memmove(&a->imu_t[0], &a->imu_t[1], sizeof a->imu_t[0] * (APP_IMU_FIFO - 1u));
+        a->imu_count = APP_IMU_FIFO - 1u;
+        a->imu_dropped++;
+    }
+    a->imu[a->imu_count] = *imu;
+    a->imu_t[a->imu_count] = t_s;
+    a->imu_count++;
+}
+
+void app_push_dvl(app_t *a, const float v_body_mps[3], bool valid, float t_s)
+{
+    (void)t_s;
+    if (!valid) {
+        return; /* no bottom lock: nothing to fuse; the INS's time-out notices the gap */
+    }
+    memcpy(a->dvl, v_body_mps, sizeof a->dvl);
+    a->dvl_pending = true;
+}
+
+void app_push_depth(app_t *a, float depth_m, float t_s)
+{
+    (void)t_s;
+    a->depth_m = depth_m;
+    a->depth_pending = true;
+    a->have_depth = a->have_depth || isfinite(depth_m);
+}
+
+void app_push_heading(app_t *a, float psi_rad, float t_s)
+{
+    (void)t_s;
+    a->heading_rad = psi_rad;
+    a->heading_pending = true;
+    a->have_heading = a->have_heading || isfinite(psi_rad);
+}
+
+int app_start(app_t *a, float t_s)
+{
+    if (a->mode != APP_MODE_READY && a->mode != APP_MODE_TRACKING) {
+        return -1;
+    }
+    ins_output nav;
+    ins_get_output(&a->ins, &nav);
+    /* Start the path where the vehicle is (estimate), at rest (traj_start's contract). */
+    const float *eta0 = a->state_override ? a->eta_override : nav.eta;
+    traj_start(&a->traj, t_s, eta0);
+    ctrl_start(&a->ctrl, t_s);
+    a->t_track0 = t_s;
+    a->mode = APP_MODE_TRACKING;
+    return 0;
+}
+
+int app_start_trajectory(app_t *a, const traj_config *c, float t_s)
+{
+    if (a->mode != APP_MODE_READY && a->mode != APP_MODE_TRACKING) {
+        return -1;
+    }
+    traj_t t;
+    const int rc = traj_init(&t, c);
+    if (rc < 0) {
+        return rc;
+    }
+    a->p.traj = *c;
+    a->traj = t;
+    return app_start(a, t_s);
+}
+
+void app_stop(app_t *a)
+{
+    if (a->mode == APP_MODE_TRACKING) {
+        a->mode = APP_MODE_READY;
+    }
+}
+
+int app_set_controller(app_t *a, ctrl_kind kind)
+{
+    const int rc = ctrl_init(&a->ctrl, &a->p.ctrl, kind);
+    if (rc < 0) {
+        return rc;
+    }
+    a->kind = kind;
+    return 0;
+}
+
+void app_override_state(app_t *a, const float eta[6], const float nu[6])
+{
+    memcpy(a->eta_override, eta, sizeof a->eta_override);
+    memcpy(a->nu_override, nu, sizeof a->nu_override);
+    a->state_override = true;
+}
+
+/* INS: predictions for the buffered IMU samples, then the aiding updates that arrived. */
+static void app_navigate(app_t *a, float t_s)
+{
+    for (uint32_t i = 0; i < a->imu_count; ++i) {
+        const float ti = a->imu_t[i];
+        if (!a->have_imu) {
+            a->have_imu = true;
+            a->t_first_imu = ti;
+            a->t_last_imu = ti;
+        }
+        if (a->mode == APP_MODE_ALIGNING) {
+            if (a->have_heading && a->have_depth && !a->aligned) {
+                a->aligned = ins_align_static(&a->ins, &a->imu[i], a->heading_rad, a->depth_m) == 1;
+            }
+        } else {
+            float dt = ti - a->t_last_imu;
+            if (!(dt >= 0.0f)) {
+                dt = 0.0f;
+            }
+            dt = fminf(dt, a->p.app.max_imu_dt_s);
+            ins_predict(&a->ins, &a->imu[i], dt);
+        }
+        a->t_last_imu = ti;
+    }
+    a->imu_count = 0;
+    if (a->mode != APP_MODE_ALIGNING) {
+        if (a->dvl_pending) {
+            (void)ins_update_dvl(&a->ins, a->dvl, t_s);
+        }
+        if (a->depth_pending) {
+            (void)ins_update_depth(&a->ins, a->depth_m, t_s);
+        }
+        if (a->heading_pending) {
+            (void)ins_update_heading(&a->ins, a->heading_rad, t_s);
+        }
+        ins_tick(&a->ins, t_s);
+    }
+    a->dvl_pending = false;
+    a->depth_pending = false;
+    a->heading_pending = false;
+}
+
+static bool app_all_finite(const float *v, size_t n)
+{
+    for (size_t i = 0; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+static void app_zero_output(app_output *out)
+{
+    for (int i = 0; i < 4; ++i) {
+        out->volts[i] = 0.0f;
+        out->thrust_n[i] = 0.0f;
+    }
+    for (int i = 0; i < 6; ++i) {
+        out->tau[i] = 0.0f;
+    }
+}
+
+void app_cycle(app_t *a, float t_s, app_output *out)
+{
+    memset(out, 0, sizeof *out);
+    const float dt = a->have_cycle ? (t_s - a->t_last_cycle) : 0.0f;
+    a->t_last_cycle = t_s;
+    a->have_cycle = true;
+
+    app_navigate(a, t_s);
+    ins_get_output(&a->ins, &out->nav);
+
+    if (a->have_imu && (t_s - a->t_last_imu) > a->p.app.sensor_timeout_s) {
+        a->faults |= APP_FAULT_IMU_TIMEOUT;
+        a->mode = APP_MODE_FAULT;
+    }
+    if (a->mode == APP_MODE_ALIGNING && a->aligned && a->have_imu &&
+        (t_s - a->t_first_imu) >= a->p.app.align_s) {
+        a->mode = APP_MODE_READY;
+        if (a->p.app.auto_start >= 0.5f) {
+            (void)app_start(a, t_s);
+        }
+        ins_get_output(&a->ins, &out->nav);
+    }
+
+    if (a->mode == APP_MODE_TRACKING) {
+        const float *eta = a->state_override ? a->eta_override : out->nav.eta;
+        const float *nu = a->state_override ? a->nu_override : out->nav.nu;
+        traj_eval(&a->traj, t_s, &out->ref);
+        (void)ctrl_step(&a->ctrl, &out->ref, eta, nu, t_s, dt, &out->ctrl);
+        alloc_solve(&a->alloc, out->ctrl.tau, &out->alloc);
+        ctrl_set_saturation(&a->ctrl, out->alloc.sat_mask);
+        thrmap_volts(&a->thrmap, out->alloc.thrust_n, out->volts);
+        memcpy(out->tau, out->ctrl.tau, sizeof out->tau);
+        memcpy(out->thrust_n, out->alloc.thrust_n, sizeof out->thrust_n);
+        if (out->ctrl.error_flags != 0u) {
+            a->faults |= APP_FAULT_CTRL;
+        }
+        if (!app_all_finite(out->volts, 4) || !app_all_finite(out->tau, 6) ||
+            !app_all_finite(eta, 6) || !app_all_finite(nu, 6)) {
+            a->faults |= APP_FAULT_NONFINITE;
+            a->mode = APP_MODE_FAULT;
+        }
+    }
+    if (!ins_healthy(&a->ins)) {
+        a->faults |= APP_FAULT_INS;
+    } else {
+        a->faults &= ~APP_FAULT_INS;
+    }
+    if (a->mode != APP_MODE_TRACKING) {
+        app_zero_output(out);
+    }
+    out->mode = (uint32_t)a->mode;
+    out->faults = a->faults;
+}

@@ -1,0 +1,160 @@
+/**
+ * @file app.h
+ * @brief The firmware application: one control cycle from sensor samples to four armature
+ *        voltages (paper Figs. 2 and 5): INS + KF -> trajectory -> controller -> thrust
+ *        allocation -> voltage map.
+ *
+ * Port-independent: a port (SIL, Linux board, STM32) pushes sensor samples as they arrive,
+ * calls app_cycle() at the control rate with its clock, and writes the voltages out. The app
+ * never sees the plant's truth, only what a board sees (except through app_override_state(),
+ * which exists only for the SIL's --truth-feedback ablation).
+ *
+ * Start-up: the app aligns the INS from a static period (levelling from the accelerometer,
+ * heading from the magnetometer, depth from the pressure sensor; at least app.align_s and
+ * ins.align_samples IMU samples) with the thrusters at 0 V. Then, with app.auto_start = 1, it
+ * starts the trajectory at the estimated pose and tracks; with app.auto_start = 0 it waits in
+ * APP_MODE_READY for app_start() (a command from the host, on the board).
+ *
+ * Guards (issue 4, item 6): a non-finite value anywhere in a cycle gives 0 V on every thruster
+ * and latches APP_FAULT_NONFINITE; the app then stays at 0 V until app_init() again.
+ *
+ * Storage is the caller's (one app_t, typically the port's single instance). No allocation;
+ * app_cycle() is bounded: at most APP_IMU_FIFO INS predictions and one update per aiding sensor.
+ */
+#ifndef ROV_APP_APP_H
+#define ROV_APP_APP_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "control/alloc.h"
+#include "control/ctrl.h"
+#include "control/thrmap.h"
+#include "control/traj.h"
+#include "nav/ins.h"
+#include "param/param.h"
+
+/** IMU samples buffered between two cycles (the IMU and the loop both run at ~200 Hz). */
+#define APP_IMU_FIFO 8
+
+typedef struct {
+    float align_s;          /**< app.align_s: static alignment time before tracking, s */
+    float sensor_timeout_s; /**< app.sensor_timeout_s: no IMU for this long -> 0 V + fault, s */
+    float max_imu_dt_s;     /**< app.max_imu_dt_s: larger IMU gaps are clamped, s */
+    float auto_start;       /**< app.auto_start: 1 = start tracking as soon as aligned (SIL);
+                                 0 = wait for app_start() (the board, on a command) */
+} app_config;
+
+/** Every tunable of the firmware, each reachable by its stable name. */
+typedef struct {
+    app_config app;
+    ins_config ins;
+    traj_config traj;
+    ctrl_config ctrl;
+    alloc_config alloc;
+    thrmap_config thrmap;
+} app_params;
+
+typedef enum {
+    APP_MODE_ALIGNING = 0, /**< collecting the static alignment; outputs 0 V */
+    APP_MODE_TRACKING = 1, /**< following the trajectory */
+    APP_MODE_FAULT = 2,    /**< latched fault; outputs 0 V */
+    APP_MODE_READY = 3     /**< aligned, navigating, waiting for app_start(); outputs 0 V */
+} app_mode;
+
+#define APP_FAULT_NONFINITE 0x1u   /**< a non-finite value in the cycle */
+#define APP_FAULT_IMU_TIMEOUT 0x2u /**< no IMU sample for app.sensor_timeout_s */
+#define APP_FAULT_INS 0x4u         /**< INS reported unhealthy (informational, not latched) */
+#define APP_FAULT_CTRL 0x8u        /**< controller latched its error flag */
+
+typedef struct {
+    float volts[4];     /**< armature voltage commands, V, in [-vmax, vmax] */
+    float thrust_n[4];  /**< allocated thrust demands, N */
+    float tau[6];       /**< commanded body force (Eq. 35), N and N m */
+    traj_ref ref;       /**< reference at this cycle */
+    ins_output nav;     /**< navigation estimate at this cycle */
+    ctrl_output ctrl;   /**< controller diagnostics (sliding surfaces, flags) */
+    alloc_result alloc; /**< allocation result (scale, unallocated force) */
+    uint32_t mode;      /**< app_mode */
+    uint32_t faults;    /**< APP_FAULT_* bits */
+} app_output;
+
+typedef struct {
+    app_params p;
+    ctrl_kind kind;
+    ins_t ins;
+    traj_t traj;
+    ctrl_t ctrl;
+    alloc_t alloc;
+    thrmap_t thrmap;
+    /* mailboxes filled by the port between cycles */
+    ins_imu_sample imu[APP_IMU_FIFO];
+    float imu_t[APP_IMU_FIFO];
+    uint32_t imu_count;
+    uint32_t imu_dropped;
+    float dvl[3];
+    bool dvl_pending;
+    float depth_m;
+    bool depth_pending;
+    bool have_depth;
+    float heading_rad;
+    bool heading_pending;
+    bool have_heading;
+    /* state */
+    app_mode mode;
+    uint32_t faults;
+    float t_first_imu;
+    float t_last_imu;
+    bool have_imu;
+    float t_track0;
+    float t_last_cycle;
+    bool have_cycle;
+    bool aligned;
+    bool state_override;
+    float eta_override[6];
+    float nu_override[6];
+} app_t;
+
+/** Defaults of every module (the paper's helix, the documented gains). */
+void app_params_default(app_params *p);
+/** Sets a parameter by stable name ("hsmc.kd.x", "ins.dvl_sigma_mps", "app.align_s", ...).
+ *  Returns PARAM_OK, PARAM_ENOTFOUND or PARAM_ERANGE (value unchanged). */
+int app_param_set(app_params *p, const char *name, float value);
+int app_param_get(const app_params *p, const char *name, float *value);
+/** Number of named parameters, and the i-th one (name, unit, value); for --list-params and the
+ *  CAN parameter service. Returns PARAM_OK or PARAM_ENOTFOUND for i out of range. */
+size_t app_param_count(void);
+int app_param_info(const app_params *p, size_t i, const char **name, const char **unit,
+                   float *value, float *min, float *max);
+
+/** Initialises every module from p (validated); returns 0 or a negative module error. */
+int app_init(app_t *a, const app_params *p, ctrl_kind kind);
+
+/** Sensor samples, as they arrive; t_s is the port's clock at arrival. Non-finite samples are
+ *  passed on to the INS, which rejects and counts them. */
+void app_push_imu(app_t *a, const ins_imu_sample *imu, float t_s);
+void app_push_dvl(app_t *a, const float v_body_mps[3], bool valid, float t_s);
+void app_push_depth(app_t *a, float depth_m, float t_s);
+void app_push_heading(app_t *a, float psi_rad, float t_s);
+
+/** Starts (or restarts) the configured trajectory at the current estimate, at time t_s: the
+ *  trajectory's t0 and the controller's t0 are re-armed (issue 4: s_d, integrators). Returns 0,
+ *  or -1 if the INS is not aligned yet or the app is in APP_MODE_FAULT. */
+int app_start(app_t *a, float t_s);
+/** Replaces the trajectory (e.g. a command from the host) and starts it like app_start().
+ *  Returns 0, a negative traj_init() error (c refused, old trajectory kept), or -1 as above. */
+int app_start_trajectory(app_t *a, const traj_config *c, float t_s);
+/** Stops tracking: back to APP_MODE_READY (0 V) if aligned. Never leaves APP_MODE_FAULT. */
+void app_stop(app_t *a);
+/** Selects the controller (takes effect at the next app_start()). Returns 0 or ctrl_init()'s
+ *  negative error. */
+int app_set_controller(app_t *a, ctrl_kind kind);
+
+/** SIL ablation only (--truth-feedback): the controller uses this state instead of the INS. */
+void app_override_state(app_t *a, const float eta[6], const float nu[6]);
+
+/** One control cycle at the port's time t_s. Always writes finite voltages to out. */
+void app_cycle(app_t *a, float t_s, app_output *out);
+
+#endif /* ROV_APP_APP_H */

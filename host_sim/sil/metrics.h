@@ -1,0 +1,56 @@
+/**
+ * @file metrics.h
+ * @brief Tracking, navigation and actuation metrics of one run (paper Eqs. 44-46 and the
+ *        chattering measures of docs/analysis.md). Host code (double precision, malloc).
+ *
+ * Samples are appended once per firmware cycle; metrics_compute() evaluates everything at the
+ * end. Definitions (the same as rovhil.analysis, which cross-checks this implementation):
+ *  - e = true - desired (Eq. 44), psi error wrapped to [-pi, pi).
+ *  - iae_<axis>: (1/T) * trapezoidal integral of |e| over the run (Eq. 45).
+ *  - mse_<axis>: mean of e^2 over the samples.
+ *  - rmse_pos: RMS of the 3-D position error over samples with t >= 20 s.
+ *  - max_err_pos: largest 3-D position error of the run.
+ *  - nav_rmse_pos: RMS of |p_hat - p| over the run.
+ *  - tv_volts: sum over thrusters of sum |v[k] - v[k-1]|, divided by T (V/s).
+ *  - hf_power_frac: per thruster, voltage minus its mean, zero-padded to a power of two,
+ *    one-sided |FFT|^2 without the DC bin; power above 2 Hz over all power, summed over the
+ *    thrusters before dividing.
+ *  - reversals_per_10s: sign changes of each motor speed (|w| < 1e-3 ignored), averaged over
+ *    the 4 motors, per 10 s of run.
+ *  - saturation_frac: fraction of (thruster, sample) pairs with |v| >= 9.999 V.
+ *  - nan_outputs: non-finite voltage commands.
+ */
+#ifndef ROV_SIL_METRICS_H
+#define ROV_SIL_METRICS_H
+
+#include <stddef.h>
+
+typedef struct {
+    double t;
+    double pos[3], pos_d[3], pos_hat[3];
+    double psi, psi_d;
+    double volts[4];
+    double speed[4];
+} metrics_sample;
+
+typedef struct {
+    double iae[4]; /* x, y, z, psi */
+    double mse[4];
+    double rmse_pos, max_err_pos, nav_rmse_pos;
+    double tv_volts, hf_power_frac, reversals_per_10s, saturation_frac;
+    long nan_outputs;
+    double sim_s;
+} metrics_result;
+
+typedef struct {
+    metrics_sample *s;
+    size_t n, cap;
+} metrics_acc;
+
+/** Appends one sample. Returns 0, or -1 if memory ran out (the caller stops the run). */
+int metrics_add(metrics_acc *m, const metrics_sample *s);
+/** Needs at least 2 samples; returns 0 or -1. */
+int metrics_compute(const metrics_acc *m, metrics_result *r);
+void metrics_free(metrics_acc *m);
+
+#endif /* ROV_SIL_METRICS_H */

@@ -1,0 +1,53 @@
+/**
+ * @file sil.h
+ * @brief Software-in-the-loop run: the firmware application (app.h, the same core sources as
+ *        the board image) against the C plant (rovplant.h) and its sensors, in one process.
+ *
+ * Multi-rate: the plant steps at sim.dt_s (1 kHz default); sensors come due at their own
+ * rates and are pushed to the app as they arrive; the firmware cycle runs at sil.rate_hz
+ * (200 Hz default) with the plant's clock; voltages are held between cycles (zero-order hold,
+ * as a DAC does). Deterministic for a given scenario, parameters and seed.
+ */
+#ifndef ROV_SIL_SIL_H
+#define ROV_SIL_SIL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "metrics.h"
+
+typedef struct {
+    const char *scenario;    /**< built-in name or path of a scenario file (INI) */
+    const char *controller;  /**< "hsmc" | "sta" | "pid" */
+    uint64_t seed;           /**< sensor noise seed */
+    const char *out_dir;     /**< created if missing; NULL: no files written */
+    const char *gains_file;  /**< optional INI of gains, applied after the scenario */
+    const char *const *sets; /**< "name=value" overrides, applied last, in order */
+    size_t n_sets;
+    double duration_s;       /**< > 0 overrides the scenario's duration */
+    bool truth_feedback;     /**< controller uses the plant's state (ablation) */
+    bool no_kf;              /**< INS without aiding (ins.aiding = 0): dead reckoning */
+    bool no_log;             /**< skip log.csv (benchmarks) */
+} sil_options;
+
+typedef struct {
+    metrics_result m;
+    double wall_s;
+    double rt_factor;
+    char scenario_name[64];
+    char error[512]; /**< set when sil_run() returns < 0 */
+} sil_result;
+
+/** Runs one scenario. Returns 0, or -1 with a message in r->error (bad name, value, file). */
+int sil_run(const sil_options *o, sil_result *r);
+
+/** Prints every parameter (SIL, firmware, plant) with value, unit and range to f, after
+ *  applying the scenario, gains file and sets of o. Returns 0 or -1 with r->error. */
+int sil_list_params(const sil_options *o, FILE *f, sil_result *r);
+
+/** Names of the built-in scenarios, NULL-terminated. */
+const char *const *sil_builtin_scenarios(void);
+
+#endif /* ROV_SIL_SIL_H */

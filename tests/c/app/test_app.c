@@ -1,0 +1,157 @@
+/* The application cycle: start-up alignment at 0 V, then tracking; guards; parameter routing. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "app/app.h"
+
+#define G 9.81f
+
+static void push_static(app_t *a, float t)
+{
+    const ins_imu_sample imu = {{0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, -G}};
+    app_push_imu(a, &imu, t);
+    const float v[3] = {0.0f, 0.0f, 0.0f};
+    app_push_dvl(a, v, true, t);
+    app_push_depth(a, 2.0f, t);
+    app_push_heading(a, 0.3f, t);
+}
+
+/* App with a 1 s alignment (200 IMU samples at 200 Hz) so the tests know when tracking starts. */
+static void init_app(app_t *a, ctrl_kind kind)
+{
+    app_params p;
+    app_params_default(&p);
+    assert_int_equal(app_param_set(&p, "app.align_s", 1.0f), PARAM_OK);
+    assert_int_equal(app_param_set(&p, "ins.align_samples", 200.0f), PARAM_OK);
+    assert_int_equal(app_init(a, &p, kind), 0);
+}
+
+static void test_app_param_routing_by_name(void **state)
+{
+    (void)state;
+    app_params p;
+    app_params_default(&p);
+    assert_int_equal(app_param_set(&p, "hsmc.kd.x", 321.0f), PARAM_OK);
+    assert_int_equal(app_param_set(&p, "app.align_s", 2.0f), PARAM_OK);
+    assert_int_equal(app_param_set(&p, "no.such.name", 1.0f), PARAM_ENOTFOUND);
+    assert_int_equal(app_param_set(&p, "hsmc.kd.x", -1.0f), PARAM_ERANGE);
+    float v = 0.0f;
+    assert_int_equal(app_param_get(&p, "hsmc.kd.x", &v), PARAM_OK);
+    assert_float_equal(v, 321.0f, 0.0f);
+    /* Every listed parameter can be read back by its own name: indices and names agree. */
+    const size_t n = app_param_count();
+    assert_true(n > 40);
+    for (size_t i = 0; i < n; ++i) {
+        const char *name, *unit;
+        float val, lo, hi, back;
+        assert_int_equal(app_param_info(&p, i, &name, &unit, &val, &lo, &hi), PARAM_OK);
+        assert_int_equal(app_param_get(&p, name, &back), PARAM_OK);
+        assert_float_equal(back, val, 0.0f);
+        assert_true(lo <= val && val <= hi);
+    }
+    const char *name, *unit;
+    float val, lo, hi;
+    assert_int_equal(app_param_info(&p, n, &name, &unit, &val, &lo, &hi), PARAM_ENOTFOUND);
+}
+
+static void test_app_aligns_at_zero_volts_then_tracks(void **state)
+{
+    (void)state;
+    static app_t a;
+    init_app(&a, CTRL_HSMC);
+    app_output out;
+    float t = 0.0f;
+    int tracking_at = -1;
+    for (int k = 0; k < 400; ++k, t += 0.005f) {
+        push_static(&a, t);
+        app_cycle(&a, t, &out);
+        if (out.mode == APP_MODE_ALIGNING) {
+            for (int i = 0; i < 4; ++i) {
+                assert_float_equal(out.volts[i], 0.0f, 0.0f);
+            }
+        } else if (tracking_at < 0) {
+            tracking_at = k;
+        }
+        for (int i = 0; i < 4; ++i) {
+            assert_true(isfinite(out.volts[i]));
+        }
+    }
+    /* 200 alignment samples at 200 Hz, collected once heading and depth are known: tracking
+     * starts after about 200 cycles. */
+    assert_true(tracking_at >= 195 && tracking_at <= 220);
+    assert_int_equal(out.mode, APP_MODE_TRACKING);
+    /* The trajectory started at the estimated pose: heading and depth of the aiding. */
+    assert_float_equal(out.nav.eta[5], 0.3f, 0.02f);
+    assert_float_equal(out.nav.eta[2], 2.0f, 0.05f);
+}
+
+static void test_app_nonfinite_state_latches_zero_volts(void **state)
+{
+    (void)state;
+    static app_t a;
+    init_app(&a, CTRL_PID);
+    app_output out;
+    float t = 0.0f;
+    for (int k = 0; k < 260; ++k, t += 0.005f) {
+        push_static(&a, t);
+        app_cycle(&a, t, &out);
+    }
+    assert_int_equal(out.mode, APP_MODE_TRACKING);
+    const float eta[6] = {NAN, 0, 2, 0, 0, 0};
+    const float nu[6] = {0};
+    app_override_state(&a, eta, nu);
+    push_static(&a, t);
+    app_cycle(&a, t, &out);
+    assert_int_equal(out.mode, APP_MODE_FAULT);
+    assert_true((out.faults & APP_FAULT_NONFINITE) != 0u);
+    for (int i = 0; i < 4; ++i) {
+        assert_float_equal(out.volts[i], 0.0f, 0.0f);
+    }
+    /* Latched: a good state afterwards does not re-arm the outputs. */
+    const float eta_ok[6] = {0, 0, 2, 0, 0, 0};
+    app_override_state(&a, eta_ok, nu);
+    t += 0.005f;
+    push_static(&a, t);
+    app_cycle(&a, t, &out);
+    assert_int_equal(out.mode, APP_MODE_FAULT);
+    assert_float_equal(out.volts[0], 0.0f, 0.0f);
+}
+
+static void test_app_imu_timeout_gives_zero_volts(void **state)
+{
+    (void)state;
+    static app_t a;
+    init_app(&a, CTRL_HSMC);
+    app_output out;
+    float t = 0.0f;
+    for (int k = 0; k < 260; ++k, t += 0.005f) {
+        push_static(&a, t);
+        app_cycle(&a, t, &out);
+    }
+    assert_int_equal(out.mode, APP_MODE_TRACKING);
+    /* IMU stops; cycles go on for longer than app.sensor_timeout_s. */
+    for (int k = 0; k < 30; ++k, t += 0.005f) {
+        app_cycle(&a, t, &out);
+    }
+    assert_int_equal(out.mode, APP_MODE_FAULT);
+    assert_true((out.faults & APP_FAULT_IMU_TIMEOUT) != 0u);
+    assert_float_equal(out.volts[2], 0.0f, 0.0f);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_app_param_routing_by_name),
+        cmocka_unit_test(test_app_aligns_at_zero_volts_then_tracks),
+        cmocka_unit_test(test_app_nonfinite_state_latches_zero_volts),
+        cmocka_unit_test(test_app_imu_timeout_gives_zero_volts),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
