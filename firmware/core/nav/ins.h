@@ -20,7 +20,7 @@
  *
  * Every function is O(1) (bounded by the 15-state size), allocates nothing, does no I/O and
  * accepts NULL (it then does nothing / returns INS_EARG). The caller owns the ins_t storage
- * (about 1.2 kB). Not reentrant on the same ins_t.
+ * (1,336 bytes on x86-64 and Cortex-M). Not reentrant on the same ins_t.
  */
 #ifndef ROV_NAV_INS_H
 #define ROV_NAV_INS_H

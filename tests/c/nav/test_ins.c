@@ -26,6 +26,13 @@ static ins_config default_cfg(void)
 
 static double wrap(double a) { return atan2(sin(a), cos(a)); }
 
+static uint32_t health_of(const ins_t *s)
+{
+    ins_output o;
+    ins_get_output(s, &o);
+    return o.health;
+}
+
 /* Double-precision comparison with an explicit tolerance (cmocka's float macro is float). */
 static void near_d(double a, double b, double tol, const char *what, int line)
 {
@@ -526,8 +533,8 @@ static void test_ins_dvl_outlier_and_nan_rejected_without_touching_state(void **
     static nt_sim m;
     nt_sim_init(&m, &tr, &c, 51u, 1.0, 0.0, false);
     settle(&m, 20.0);
-    static ins_t before;
-    before = m.ins;
+    static float p_before[INS_NX * INS_NX], p_after[INS_NX * INS_NX];
+    ins_get_covariance(&m.ins, p_before);
     ins_output o0, o1;
     ins_get_output(&m.ins, &o0);
     const float big[3] = {10.0f, 0.0f, 0.0f};
@@ -547,7 +554,8 @@ static void test_ins_dvl_outlier_and_nan_rejected_without_touching_state(void **
                                       (float)m.t),
                      INS_REJECTED_GATE);
     ins_get_output(&m.ins, &o1);
-    assert_memory_equal(m.ins.P, before.P, sizeof before.P);
+    ins_get_covariance(&m.ins, p_after);
+    assert_memory_equal(p_after, p_before, sizeof p_before);
     assert_memory_equal(o1.eta, o0.eta, sizeof o0.eta);
     assert_memory_equal(o1.vel_ned, o0.vel_ned, sizeof o0.vel_ned);
     assert_memory_equal(o1.gyro_bias, o0.gyro_bias, sizeof o0.gyro_bias);
@@ -558,7 +566,7 @@ static void test_ins_dvl_outlier_and_nan_rejected_without_touching_state(void **
     /* A non-finite IMU sample is skipped and flagged, then clears. */
     const ins_imu_sample bad = {{NAN, 0, 0}, {0, 0, -9.81f}};
     ins_predict(&m.ins, &bad, 0.005f);
-    assert_true((m.ins.health & INS_HEALTH_IMU_BAD) != 0u);
+    assert_true((health_of(&m.ins) & INS_HEALTH_IMU_BAD) != 0u);
     ins_get_output(&m.ins, &o1);
     assert_memory_equal(o1.eta, o0.eta, sizeof o0.eta);
     nt_sim_step(&m);
@@ -582,7 +590,7 @@ static void test_ins_dvl_outage_30s_coasts_flags_and_recovers(void **state)
     bool flagged = false;
     while (m.t < 70.0) {
         nt_sim_step(&m);
-        flagged = flagged || (m.ins.health & INS_HEALTH_DVL_TIMEOUT) != 0u;
+        flagged = flagged || (health_of(&m.ins) & INS_HEALTH_DVL_TIMEOUT) != 0u;
     }
     assert_true(flagged);
     assert_false(ins_healthy(&m.ins));
@@ -624,7 +632,7 @@ static void test_ins_diverged_filter_recovers_after_reject_limit(void **state)
     bool flagged = false;
     while (m.t < 30.0) {
         nt_sim_step(&m);
-        flagged = flagged || (m.ins.health & INS_HEALTH_DVL_REJECTING) != 0u;
+        flagged = flagged || (health_of(&m.ins) & INS_HEALTH_DVL_REJECTING) != 0u;
     }
     ins_output out;
     ins_get_output(&m.ins, &out);
@@ -638,6 +646,38 @@ static void test_ins_diverged_filter_recovers_after_reject_limit(void **state)
     assert_true(ins_healthy(&m.ins));
     assert_true(sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]) < 0.02);
     assert_int_equal(m.last_dvl, INS_ACCEPTED);
+}
+
+static void test_ins_tick_flags_each_sensor_timeout_and_clears(void **state)
+{
+    (void)state;
+    ins_config c = default_cfg();
+    ins_t s;
+    assert_int_equal(ins_init(&s, &c), 0);
+    const float eta[6] = {0, 0, 2.0f, 0, 0, 0};
+    const float v0[3] = {0, 0, 0};
+    ins_set_state(&s, eta, v0);
+    ins_tick(&s, 100.0f); /* the clock starts here */
+    assert_true(ins_healthy(&s));
+    (void)ins_update_depth(&s, 2.0f, 103.0f);
+    (void)ins_update_heading(&s, 0.0f, 100.5f);
+    ins_tick(&s, 105.2f); /* DVL: 5.2 s, heading 4.7 s, depth 2.2 s */
+    assert_int_equal(health_of(&s), INS_HEALTH_DVL_TIMEOUT);
+    ins_tick(&s, 105.6f);
+    assert_int_equal(health_of(&s), INS_HEALTH_DVL_TIMEOUT | INS_HEALTH_HEADING_TIMEOUT);
+    ins_tick(&s, 108.5f);
+    assert_int_equal(health_of(&s), INS_HEALTH_DVL_TIMEOUT | INS_HEALTH_HEADING_TIMEOUT |
+                                   INS_HEALTH_DEPTH_TIMEOUT);
+    const float vz[3] = {0, 0, 0};
+    assert_int_equal(ins_update_dvl(&s, vz, 108.5f), INS_ACCEPTED);
+    (void)ins_update_depth(&s, 2.0f, 108.5f);
+    (void)ins_update_heading(&s, 0.0f, 108.5f);
+    ins_tick(&s, 108.6f);
+    assert_true(ins_healthy(&s));
+    /* A NaN sample does not count as an arrival. */
+    assert_int_equal(ins_update_depth(&s, NAN, 113.0f), INS_REJECTED_NONFINITE);
+    ins_tick(&s, 113.7f);
+    assert_true((health_of(&s) & INS_HEALTH_DEPTH_TIMEOUT) != 0u);
 }
 
 static void test_ins_heading_innovation_wraps_at_pi(void **state)
@@ -764,6 +804,7 @@ int main(void)
         cmocka_unit_test(test_ins_dvl_outlier_and_nan_rejected_without_touching_state),
         cmocka_unit_test(test_ins_dvl_outage_30s_coasts_flags_and_recovers),
         cmocka_unit_test(test_ins_diverged_filter_recovers_after_reject_limit),
+        cmocka_unit_test(test_ins_tick_flags_each_sensor_timeout_and_clears),
         cmocka_unit_test(test_ins_heading_innovation_wraps_at_pi),
         cmocka_unit_test(test_ins_aiding_off_is_pure_strapdown),
         cmocka_unit_test(test_ins_nees_within_chi2_band_over_monte_carlo),
