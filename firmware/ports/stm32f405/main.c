@@ -1,21 +1,67 @@
 /*
- * Firmware entry for the STM32F405 board. Until the application and board support arrive
- * this exercises the core's math so the image links the same sources the native build tests.
+ * Firmware entry for the STM32F405 board: bring-up, then the fixed-rate control loop.
+ *
+ *   board_init -> safe hook -> port_app_init -> watchdog -> scheduler
+ *   every tick: received frames -> port_app_on_frame; port_app_cycle; watchdog kick
+ *
+ * ROV_RUN_TICKS (QEMU smoke runs only): leave after that many ticks with exit code 0, or
+ * 0x20 + n when a check failed, so CTest can run the image as a test.
  */
-#include "math/kin6.h"
+#include <stdint.h>
+
+#include "board.h"
+#include "port_app.h"
+
+#ifndef ROV_WATCHDOG_MS
+#define ROV_WATCHDOG_MS 100u /* 20 control periods at 200 Hz */
+#endif
+#ifndef ROV_RUN_TICKS
+#define ROV_RUN_TICKS 0u
+#endif
+/* Frames taken per cycle: bounds the cycle time under a flood (the ring holds 32). */
+#define RX_BUDGET 64u
 
 int main(void);
 
-static volatile float g_sink[6];
+static const char k_banner[] = "\rROV_FW ready\r";
 
 int main(void)
 {
-    const float eta[6] = {0.0f, 0.0f, 1.0f, 0.05f, -0.02f, 0.3f};
-    const float nu[6] = {0.5f, 0.0f, 0.1f, 0.0f, 0.0f, 0.05f};
-    float d[6];
-    (void)kin6_j_mul(eta, nu, d);
-    for (int i = 0; i < 6; ++i) {
-        g_sink[i] = d[i];
+    board_config cfg;
+    board_config_default(&cfg);
+#ifdef ROV_SLCAN_START_OPEN
+    cfg.slcan_start_open = true;
+#endif
+    /* BOARD_EHW (CAN did not start) is not fatal: the loop runs, the app sees no frames and
+     * its sends fail, so the thrusters stay at 0 V; the stats say why. */
+    const int init_rc = board_init(&cfg);
+    (void)init_rc; /* checked by the smoke run; the real loop runs regardless */
+    board_set_safe_hook(port_app_safe_outputs);
+    (void)port_app_init();
+    board_uart_write(k_banner, sizeof k_banner - 1u);
+    (void)board_watchdog_start(ROV_WATCHDOG_MS);
+    if (board_sched_start(port_app_rate_hz()) != BOARD_OK) {
+        board_reset(0x21);
     }
-    return 0;
+    const float period_s = board_sched_period_s();
+    for (;;) {
+        const uint32_t tick = board_sched_wait();
+        const float t_s = (float)tick * period_s;
+        board_can_frame f;
+        for (uint32_t n = 0; n < RX_BUDGET && board_can_receive(&f) == 1; ++n) {
+            port_app_on_frame(&f, t_s);
+        }
+        port_app_cycle(t_s);
+        board_watchdog_kick();
+#if ROV_RUN_TICKS > 0
+        if (tick >= ROV_RUN_TICKS) {
+            /* Smoke-run checks: scheduler kept its rate, nothing overran. */
+            const uint64_t us = board_time_us();
+            const uint64_t expect_us = (uint64_t)tick * (1000000u / port_app_rate_hz());
+            const int bad_time = (us < expect_us || us > expect_us + 1000000u / 200u);
+            const int rc = (init_rc < 0 && init_rc != BOARD_EHW) ? 0x22 : bad_time ? 0x23 : 0;
+            board_reset(rc);
+        }
+#endif
+    }
 }
