@@ -28,16 +28,18 @@ PARAMS = {
     "vehicle.damping_lin.x": (40.0, "N s/m", None, None),
     "vehicle.damping_lin.y": (50.0, "N s/m", None, None),
     "current.va_mps": (0.5, "m/s", None, None),
-    "hsmc.kd.x": (500.0, "N s/m", 0.0, 1e5),
-    "hsmc.kd.psi": (50.0, "N m s/rad", 0.0, 1e5),
-    "hsmc.alpha.x": (1.0, "1/s", 0.01, 100.0),
-    "hsmc.gamma.x": (0.1, "m/s^2", 0.0, 100.0),
-    "sta.k1.x": (100.0, "N/(m/s)^0.5", 0.0, 1e5),
-    "pid.kp.x": (550.0, "N/m", 0.0, 1e5),
     "fake.nan": (0.0, "-", 0.0, 1.0),
     "fake.sleep": (0.0, "s", 0.0, 100.0),
     "fake.crash": (0.0, "-", 0.0, 1.0),
 }
+for _fam, _nom, _lo in [("hsmc.kd", 500.0, 0.0), ("hsmc.alpha", 1.0, 0.01),
+                        ("hsmc.gamma", 0.1, 0.0), ("sta.k1", 100.0, 0.0),
+                        ("sta.k2", 50.0, 0.0), ("sta.lambda", 1.0, 0.01),
+                        ("pid.kp", 550.0, 0.0), ("pid.ki", 0.0, 0.0), ("pid.kd", 500.0, 0.0)]:
+    for _a in ("x", "y", "z", "psi"):
+        PARAMS[f"{_fam}.{_a}"] = (_nom / (10.0 if _a == "psi" else 1.0), "-", _lo,
+                                  100.0 if "alpha" in _fam or "lambda" in _fam
+                                  or "gamma" in _fam else 1e5)
 
 
 def main() -> int:
@@ -96,7 +98,8 @@ def main() -> int:
     h = int(hashlib.sha256(blob).hexdigest()[:8], 16) / 0xFFFFFFFF
     ctl_scale = {"hsmc": 1.0, "sta": 1.3, "pid": 1.1}[a.controller]
     mass = values["vehicle.mass"] / 115.0
-    kd = values["hsmc.kd.x"] / 500.0 if a.controller == "hsmc" else 1.0
+    main = {"hsmc": "hsmc.kd.x", "sta": "sta.k1.x", "pid": "pid.kp.x"}[a.controller]
+    kd = values[main] / PARAMS[main][0]
     base = 0.01 * ctl_scale * mass * (1.0 + values["current.va_mps"]) / kd ** 0.5 \
         * (1.0 + 0.1 * h)
     nan = values["fake.nan"] > 0
@@ -104,7 +107,7 @@ def main() -> int:
         "iae_x": base, "iae_y": 1.1 * base, "iae_z": 0.5 * base, "iae_psi": 0.2 * base,
         "mse_x": base ** 2, "mse_y": base ** 2, "mse_z": base ** 2, "mse_psi": base ** 2,
         "rmse_pos": 2 * base, "max_err_pos": 5 * base, "nav_rmse_pos": 0.05 + 0.01 * h,
-        "tv_volts": 3.0 * kd * ctl_scale, "hf_power_frac": 0.1 * h, "reversals_per_10s": 2.0,
+        "tv_volts": 3.0 * kd ** 2 * ctl_scale, "hf_power_frac": 0.1 * h, "reversals_per_10s": 2.0,
         "saturation_frac": 0.01 * h, "nan_outputs": 12 if nan else 0,
         "sim_s": a.duration or 100.0, "wall_s": 0.01, "rt_factor": 1e4,
         "controller": a.controller, "scenario": a.scenario, "seed": a.seed,

@@ -30,8 +30,9 @@ examples:
 
 distributions for --param NAME=DIST (NAME may be a glob such as vehicle.damping_lin.*):
   grid:300,500,700   grid:-30%,0%,+30%   uniform:LOW:HIGH   uniform:±30%
-  normal:SIGMA   normal:10%   normal:MEAN:SIGMA   (suffix :clip clips to rov_sil's range,
-  :common draws one value, or one relative factor, for all names of a glob)
+  normal:SIGMA   normal:10%   normal:MEAN:SIGMA   follow:OTHER_NAME[:SCALE[:OFFSET]]
+  (suffix :clip clips to rov_sil's range; :common draws one value, or one relative factor,
+  for all names of a glob)
 """
 
 

@@ -10,6 +10,8 @@ Distributions (the same in a campaign file and on the command line, see docs/cam
 - ``uniform``: ``low``/``high`` (absolute) or ``rel`` (nominal * (1 ± rel)).
 - ``normal``: mean ``mean`` (default: nominal) and ``sigma`` (absolute) or ``rel_sigma``
   (sigma = rel_sigma * |nominal|).
+- ``follow``: not drawn; ``scale * value of parameter follow + offset`` in the same run (for
+  example buoyancy tracking the drawn mass, a neutrally trimmed vehicle).
 
 Random draws are made once per campaign sample with numpy's PCG64 seeded by the campaign's
 ``sample_seed``, so the same file always expands to the same runs.
@@ -130,6 +132,9 @@ class Dist:
     rel_values: list[float] = field(default_factory=list)  # grid, relative: nominal*(1+r)
     clip: bool = False  # clip draws to rov_sil's [min, max] when it has one
     common: bool = False  # one draw shared by all names of a glob pattern
+    follow: str | None = None  # follow: value = scale * value of parameter `follow` + offset
+    scale: float = 1.0
+    offset: float = 0.0
 
     def resolve(self, name: str, known: Mapping[str, ParamInfo] | None) -> "Dist":
         """A copy with absolute bounds for parameter ``name``."""
@@ -147,6 +152,9 @@ class Dist:
                 d.low, d.high, d.rel = min(a, b), max(a, b), None
             if d.low is None or d.high is None or not d.low <= d.high:
                 raise ValueError(f"{name}: uniform needs low <= high (or rel)")
+        elif self.kind == "follow":
+            if not self.follow:
+                raise ValueError(f"{name}: follow needs the name of the parameter it follows")
         elif self.kind == "normal":
             if d.mean is None:
                 d.mean = nominal(name, known)
@@ -155,7 +163,8 @@ class Dist:
             if d.sigma is None or not d.sigma >= 0.0:
                 raise ValueError(f"{name}: normal needs sigma >= 0 (or rel_sigma)")
         else:
-            raise ValueError(f"{name}: unknown distribution {self.kind!r} (grid, uniform, normal)")
+            raise ValueError(f"{name}: unknown distribution {self.kind!r} "
+                             "(grid, uniform, normal, follow)")
         return d
 
     def draw(self, rng: np.random.Generator, known: Mapping[str, ParamInfo] | None,
@@ -194,6 +203,7 @@ def dist_from_string(text: str) -> Dist:
         grid:300,500,700        grid:-30%,0%,+30%
         uniform:0:0.8           uniform:±30%
         normal:10%              normal:0.1  (sigma, mean = nominal)   normal:50:5 (mean:sigma)
+        follow:vehicle.mass:9.81   (value = 9.81 * this run's vehicle.mass [+ OFFSET])
 
     A trailing ``:clip`` clips draws to rov_sil's range; ``:common`` draws one value for
     all names of a glob pattern.
@@ -239,18 +249,24 @@ def dist_from_string(text: str) -> Dist:
                     d.sigma = _num(args[1])
             else:
                 raise ValueError
+        elif kind == "follow":
+            if not 1 <= len(args) <= 3 or not args[0].strip():
+                raise ValueError
+            d.follow = args[0].strip()
+            d.scale = _num(args[1]) if len(args) > 1 else 1.0
+            d.offset = _num(args[2]) if len(args) > 2 else 0.0
         else:
             raise ValueError
     except ValueError:
         raise ValueError(
             f"bad distribution {text!r}: expected grid:V1,V2,..., uniform:LOW:HIGH, "
-            "uniform:±P%, normal:SIGMA, normal:P% or normal:MEAN:SIGMA"
+            "uniform:±P%, normal:SIGMA, normal:P%, normal:MEAN:SIGMA or follow:NAME[:SCALE]"
         ) from None
     return d
 
 
 _TABLE_KEYS = {"dist", "values", "low", "high", "rel", "mean", "sigma", "rel_sigma",
-               "rel_values", "clip", "common"}
+               "rel_values", "clip", "common", "follow", "scale", "offset"}
 
 
 def dist_from_table(name: str, t: Mapping[str, Any] | Sequence[Any] | str) -> Dist:
@@ -264,9 +280,11 @@ def dist_from_table(name: str, t: Mapping[str, Any] | Sequence[Any] | str) -> Di
     if unknown:
         raise ValueError(f"params.{name}: unknown keys {sorted(unknown)} (known: "
                          f"{sorted(_TABLE_KEYS)})")
-    kind = str(t.get("dist", "grid" if "values" in t or "rel_values" in t else "")).lower()
+    default = "grid" if "values" in t or "rel_values" in t else ("follow" if "follow" in t
+                                                                  else "")
+    kind = str(t.get("dist", default)).lower()
     if not kind:
-        raise ValueError(f"params.{name}: needs dist = grid|uniform|normal")
+        raise ValueError(f"params.{name}: needs dist = grid|uniform|normal (or follow = NAME)")
 
     def f(k: str) -> float | None:
         return None if k not in t else float(t[k])
@@ -278,6 +296,8 @@ def dist_from_table(name: str, t: Mapping[str, Any] | Sequence[Any] | str) -> Di
         low=f("low"), high=f("high"), rel=f("rel"), mean=f("mean"), sigma=f("sigma"),
         rel_sigma=f("rel_sigma"), clip=bool(t.get("clip", False)),
         common=bool(t.get("common", False)),
+        follow=None if "follow" not in t else str(t["follow"]),
+        scale=float(t.get("scale", 1.0)), offset=float(t.get("offset", 0.0)),
     )
 
 

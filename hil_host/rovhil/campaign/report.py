@@ -154,7 +154,8 @@ def render_failures(rows: Sequence[dict[str, Any]], limit: int = 20) -> str:
 
 
 def worst_runs(rows: Sequence[dict[str, Any]], metric: str = "rmse_pos") -> dict[str, dict]:
-    """Per controller, its ok run with the largest ``metric``."""
+    """Per controller, its ok run with the largest ``metric`` (runs where it is NaN, such as
+    rmse_pos of runs shorter than its 20 s window, are left out)."""
     out = {}
     for c in controllers_in(rows):
         ok = [r for r in rows if r.get("controller") == c and r.get("status") == STATUS_OK

@@ -118,12 +118,13 @@ def run_one(run: RunSpec, exe: str, timeout: float, binary_id: str,
             row["scenario_name"] = str(v)
             continue
         row[k] = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v
-    bad = [k for k, v in metrics.items() if v is None or _is_bad(v)]
-    if p.returncode == 3 or bad or float(metrics.get("nan_outputs", 0) or 0) > 0:
+    # A NaN metric alone is not a failure (rmse_pos is NaN for runs shorter than its 20 s
+    # window); non-finite *outputs* are: exit 3 or nan_outputs > 0.
+    nan_out = metrics.get("nan_outputs", 0)
+    if p.returncode == 3 or _is_bad(nan_out) or float(nan_out or 0) > 0:
+        bad = [k for k, v in metrics.items() if v is None or _is_bad(v)]
         row["status"] = STATUS_NONFINITE
-        row["error"] = ("non-finite outputs"
-                        + (f" (nan_outputs={metrics.get('nan_outputs')})" if "nan_outputs"
-                           in metrics else "")
+        row["error"] = (f"non-finite outputs (exit {p.returncode}, nan_outputs={nan_out})"
                         + (f"; non-finite metrics: {', '.join(bad)}" if bad else ""))
         return row
     row["status"] = STATUS_OK

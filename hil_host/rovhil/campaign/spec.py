@@ -150,11 +150,14 @@ class CampaignSpec:
     fixed: dict[str, float] = field(default_factory=dict)  # [set]
     params: dict[str, Dist] = field(default_factory=dict)  # [params], name or glob -> Dist
     gains: dict[str, str] = field(default_factory=dict)  # controller -> gains file
+    # [[runs]]: single cases added after the product (a case to reproduce, a known failure)
+    extra: list[dict[str, Any]] = field(default_factory=list)
 
     def needs_param_list(self) -> bool:
         for pattern, d in self.params.items():
             if any(c in pattern for c in "*?[") or d.rel is not None or d.rel_sigma is not None \
-                    or d.rel_values or d.clip or (d.kind == "normal" and d.mean is None):
+                    or d.rel_values or d.clip or (d.kind == "normal" and d.mean is None) \
+                    or d.kind == "follow":
                 return True
         return False
 
@@ -185,10 +188,10 @@ def _resolve_path(p: str, base: Path | None) -> str:
 
 def spec_from_dict(doc: Mapping[str, Any], base: Path | None = None,
                    name: str = "campaign") -> CampaignSpec:
-    unknown = set(doc) - {"campaign", "set", "params", "gains"}
+    unknown = set(doc) - {"campaign", "set", "params", "gains", "runs"}
     if unknown:
         raise ValueError(f"unknown top-level tables {sorted(unknown)} "
-                         "(known: campaign, set, params, gains)")
+                         "(known: campaign, set, params, gains, runs)")
     c = dict(doc.get("campaign", {}))
     bad = set(c) - _CAMPAIGN_KEYS
     if bad:
@@ -212,6 +215,15 @@ def spec_from_dict(doc: Mapping[str, Any], base: Path | None = None,
     spec.fixed = {str(k): float(v) for k, v in doc.get("set", {}).items()}
     spec.params = {str(k): dist_from_table(str(k), v) for k, v in doc.get("params", {}).items()}
     spec.gains = {str(k): _resolve_path(str(v), base) for k, v in doc.get("gains", {}).items()}
+    for i, r in enumerate(doc.get("runs", [])):
+        bad = set(r) - {"scenario", "controller", "seed", "set"}
+        if bad or "controller" not in r:
+            raise ValueError(f"[[runs]] #{i + 1}: needs controller; optional scenario, seed, "
+                             f"set (unknown: {sorted(bad)})")
+        spec.extra.append({"scenario": _resolve_path(str(r["scenario"]), base)
+                           if "scenario" in r else None, "controller": str(r["controller"]),
+                           "seed": int(r.get("seed", 1)),
+                           "set": {str(k): float(v) for k, v in r.get("set", {}).items()}})
     validate(spec)
     return spec
 
@@ -226,6 +238,9 @@ def validate(spec: CampaignSpec) -> None:
         raise ValueError("samples must be >= 1")
     if not spec.timeout > 0:
         raise ValueError("timeout must be > 0")
+    for r in spec.extra:
+        if r["controller"] not in CONTROLLERS:
+            raise ValueError(f"[[runs]]: unknown controller {r['controller']!r}")
     for ctl, g in spec.gains.items():
         if ctl not in CONTROLLERS:
             raise ValueError(f"[gains]: unknown controller {ctl!r}")
@@ -247,6 +262,8 @@ class _Group:
 def _groups(spec: CampaignSpec, known: Mapping[str, ParamInfo] | None) -> list[_Group]:
     out = []
     for pattern, d in spec.params.items():
+        if d.kind == "follow":
+            continue
         names = expand_names(pattern, known)
         dists = [d.resolve(n, known) for n in names]
         factor = None
@@ -263,7 +280,24 @@ def _groups(spec: CampaignSpec, known: Mapping[str, ParamInfo] | None) -> list[_
 
 def varied_names(spec: CampaignSpec, known: Mapping[str, ParamInfo] | None) -> list[str]:
     """The parameter names a campaign varies (its table's parameter columns)."""
-    return [n for g in _groups(spec, known) for n in g.names]
+    names = [n for g in _groups(spec, known) for n in g.names]
+    names += [n for n, d in spec.params.items() if d.kind == "follow"]
+    for e in spec.extra:
+        names += [n for n in e["set"] if n not in names]
+    return names
+
+
+def apply_follows(spec: CampaignSpec, params: dict[str, float],
+                  known: Mapping[str, ParamInfo] | None) -> dict[str, float]:
+    """Set every ``follow`` parameter from the one it follows (its value in this run, else its
+    nominal value): ``value = scale * value(follow) + offset``."""
+    for name, d in spec.params.items():
+        if d.kind != "follow":
+            continue
+        assert d.follow is not None
+        src = params[d.follow] if d.follow in params else nominal(d.follow, known)
+        params[name] = d.scale * src + d.offset
+    return params
 
 
 def expand(spec: CampaignSpec, known: Mapping[str, ParamInfo] | None,
@@ -320,7 +354,7 @@ def expand(spec: CampaignSpec, known: Mapping[str, ParamInfo] | None,
         for point in itertools.product(*grid_axes) if grid_axes else [()]:
             gvals = grid_point_values(point)
             for s, dvals in enumerate(draws):
-                params = {**spec.fixed, **gvals, **dvals}
+                params = apply_follows(spec, {**spec.fixed, **gvals, **dvals}, known)
                 ptuple = tuple(sorted((n, float(v)) for n, v in params.items()))
                 for seed in spec.seeds:
                     for ctl in spec.controllers:
@@ -329,4 +363,14 @@ def expand(spec: CampaignSpec, known: Mapping[str, ParamInfo] | None,
                                     gains=spec.gains.get(ctl), truth_feedback=spec.truth_feedback,
                                     no_kf=spec.no_kf, sample=s, index=len(runs))
                         runs.append(keyed(r, binary_id))
+    for e in spec.extra:
+        params = {**spec.fixed, **e["set"]}
+        params = apply_follows(spec, params, known) if any(
+            d.kind == "follow" for d in spec.params.values()) else params
+        r = RunSpec(scenario=e["scenario"] or spec.scenarios[0], controller=e["controller"],
+                    seed=e["seed"], params=tuple(sorted(params.items())),
+                    duration=spec.duration, gains=spec.gains.get(e["controller"]),
+                    truth_feedback=spec.truth_feedback, no_kf=spec.no_kf, sample=-1,
+                    index=len(runs))
+        runs.append(keyed(r, binary_id))
     return runs

@@ -1,0 +1,453 @@
+"""``rov-tune``: tune one controller's gains by the same procedure and budget as the others.
+
+Procedure (docs/campaigns.md, "Tuning"):
+
+- Objective of one SIL run (noisy INS/KF in the loop, never truth feedback)::
+
+      J = (iae_x + iae_y + iae_z) / (3 * IAE_REF)  +  W_TV * tv_volts / TV_REF
+          +  W_SAT * saturation_frac
+
+  with IAE_REF = 0.02 m and TV_REF = 40 V/s (about the nominal HSMC's values on
+  paper_helix, so both terms are of order one), W_TV = 0.25, W_SAT = 2 (all flags). A run
+  that fails or has non-finite outputs scores J_FAIL = 100. A trial's value is the mean (or
+  median) of J over the tuning seeds.
+- Search space: each controller's three main gain families, HSMC ``kd, alpha, gamma``, STA
+  ``k1, k2, lambda``, PID ``kp, ki, kd``, as log-space *multipliers* of the nominal gains:
+  ``grouped`` (default) has one multiplier for the translational axes x, y, z (keeping the
+  nominal ratios between axes) and one for yaw psi: 6 dimensions for every controller;
+  ``per-dof`` has one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 10), narrowed
+  so every gain stays inside rov_sil's range; a zero nominal gain is replaced by the geometric
+  mean of the family's FALLBACK bounds. HSMC's k and phi (switching gain, boundary layer),
+  STA's vmax and the integrator limits stay at their nominal values.
+- Optimiser: Optuna's TPE sampler (multivariate, seeded); the first trial is the nominal
+  gains (multiplier 1); trials are asked in fixed batches (default 8), evaluated in parallel
+  on the Dask client and told back in order, so the result does not depend on the number of
+  workers.
+- Budget: a number of SIL evaluations (trials x seeds), the same for every controller.
+- Afterwards the nominal gains are evaluated on the tuning seeds, and the nominal and the best
+  gains on held-out validation seeds (outside the budget, the same for every controller).
+
+Outputs in OUT (default build/tune/CONTROLLER): gains.ini (rov_sil --gains), tune.json (the
+full record: objective, budget, seeds, space, every trial, best and validation) and tune.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+from .execute import Client, map_unordered, open_client
+from .params import ParamInfo, fmt_value, list_params
+from .runner import STATUS_OK, binary_identity, run_one
+from .spec import CONTROLLERS, RunSpec, parse_seeds
+
+MAIN_GAINS = {"hsmc": ("kd", "alpha", "gamma"), "sta": ("k1", "k2", "lambda"),
+              "pid": ("kp", "ki", "kd")}
+TRANS, YAW = ("x", "y", "z"), ("psi",)
+# Log-space bounds used when a gain's nominal value is zero (or missing): (low, high).
+FALLBACK = {
+    "hsmc.kd": (10.0, 5000.0), "hsmc.alpha": (0.05, 20.0), "hsmc.gamma": (0.005, 10.0),
+    "sta.k1": (1.0, 1000.0), "sta.k2": (1.0, 5000.0), "sta.lambda": (0.05, 20.0),
+    "pid.kp": (10.0, 10000.0), "pid.ki": (0.5, 2000.0), "pid.kd": (10.0, 5000.0),
+}
+J_FAIL = 100.0
+
+
+@dataclass
+class Objective:
+    iae_ref: float = 0.02  # m
+    tv_ref: float = 40.0  # V/s
+    w_tv: float = 0.25
+    w_sat: float = 2.0
+    j_fail: float = J_FAIL
+    aggregate: str = "mean"  # over seeds: mean or median
+
+    def formula(self) -> str:
+        return (f"J = (iae_x + iae_y + iae_z) / (3 * {self.iae_ref:g} m) + {self.w_tv:g} * "
+                f"tv_volts / {self.tv_ref:g} V/s + {self.w_sat:g} * saturation_frac; "
+                f"failed or non-finite run: J = {self.j_fail:g}; {self.aggregate} over seeds")
+
+    def run_value(self, row: dict[str, Any]) -> float:
+        if row.get("status") != STATUS_OK:
+            return self.j_fail
+        try:
+            iae = sum(float(row[f"iae_{a}"]) for a in TRANS) / (3.0 * self.iae_ref)
+            j = iae + self.w_tv * float(row["tv_volts"]) / self.tv_ref \
+                + self.w_sat * float(row["saturation_frac"])
+        except (KeyError, TypeError, ValueError):
+            return self.j_fail
+        return j if math.isfinite(j) else self.j_fail
+
+    def combine(self, values: Sequence[float]) -> float:
+        if self.aggregate == "median":
+            return float(statistics.median(values))
+        return float(statistics.fmean(values))
+
+
+@dataclass
+class Dim:
+    """One search dimension: a log-space multiplier of the nominal gains ``targets``
+    (``value(target) = base[target] * factor``, ``low <= factor <= high``)."""
+
+    name: str  # e.g. hsmc.kd.trans
+    targets: list[str]
+    base: list[float]  # the targets' nominal values (or the fallback's geometric mean)
+    low: float
+    high: float
+
+
+def search_space(controller: str, known: dict[str, ParamInfo], grouping: str = "grouped",
+                 span: float = 10.0) -> list[Dim]:
+    """The controller's main gains as multipliers of their nominal values: one for x, y, z
+    together and one for psi (``grouped``), or one per axis (``per-dof``), each between
+    1/span and span and clipped so that every gain stays inside rov_sil's range."""
+    if controller not in MAIN_GAINS:
+        raise ValueError(f"unknown controller {controller!r}")
+    groups = ([("trans", TRANS), ("psi", YAW)] if grouping == "grouped"
+              else [(a, (a,)) for a in TRANS + YAW])
+    dims = []
+    for fam in MAIN_GAINS[controller]:
+        for gname, axes in groups:
+            targets = [f"{controller}.{fam}.{a}" for a in axes]
+            low, high = 1.0 / span, span
+            base = []
+            for t in targets:
+                info = known.get(t)
+                nom = float(info.value) if info is not None and isinstance(info.value, float) \
+                    else 0.0
+                if not nom > 0.0:  # a zero gain has no log-space neighbourhood
+                    flo, fhi = FALLBACK[f"{controller}.{fam}"]
+                    nom = math.sqrt(flo * fhi) / (10.0 if gname == "psi" else 1.0)
+                base.append(nom)
+                if info is not None and info.lo is not None and info.hi is not None:
+                    low = max(low, info.lo / nom)
+                    high = min(high, info.hi / nom)
+            if not 0.0 < low < high:
+                raise ValueError(f"{targets[0]}: empty search range [{low}, {high}]")
+            dims.append(Dim(f"{controller}.{fam}.{gname}", targets, base, low, high))
+    return dims
+
+
+def gains_of(dims: Sequence[Dim], factors: dict[str, float]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for d in dims:
+        for t, b in zip(d.targets, d.base):
+            out[t] = b * float(factors[d.name])
+    return out
+
+
+def write_gains_ini(path: str | Path, gains: dict[str, float], header: str = "") -> Path:
+    """INI as rov_sil --gains reads it: ``[hsmc]`` then ``kd.x = 500``."""
+    by_sec: dict[str, list[tuple[str, float]]] = {}
+    for name, v in sorted(gains.items()):
+        sec, key = name.split(".", 1)
+        by_sec.setdefault(sec, []).append((key, v))
+    lines = [f"# {ln}" for ln in header.splitlines()] if header else []
+    for sec, items in by_sec.items():
+        if lines:
+            lines.append("")
+        lines.append(f"[{sec}]")
+        lines += [f"{k} = {fmt_value(v)}" for k, v in items]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@dataclass
+class TuneConfig:
+    controller: str
+    scenario: str = "paper_helix"
+    seeds: list[int] = field(default_factory=lambda: [1, 2, 3])
+    validate_seeds: list[int] = field(default_factory=lambda: [101, 102, 103])
+    duration: float | None = None
+    budget: int = 240  # SIL evaluations for the search
+    batch: int = 8
+    grouping: str = "grouped"
+    span: float = 10.0
+    sampler: str = "tpe"
+    sampler_seed: int = 0
+    timeout: float = 300.0
+    fixed: dict[str, float] = field(default_factory=dict)
+
+
+def _evaluate(client: Client, exe: str, binary_id: str, cfg: TuneConfig,
+              candidates: Sequence[dict[str, float]], seeds: Sequence[int],
+              obj: Objective) -> list[tuple[float, list[float], list[dict[str, Any]]]]:
+    """(aggregate J, J per seed, rows per seed) for every candidate gain set."""
+    jobs, where = [], []
+    for ci, gains in enumerate(candidates):
+        params = tuple(sorted({**cfg.fixed, **gains}.items()))
+        for si, seed in enumerate(seeds):
+            run = RunSpec(scenario=cfg.scenario, controller=cfg.controller, seed=int(seed),
+                          params=params, duration=cfg.duration)
+            jobs.append((run, exe, cfg.timeout, binary_id))
+            where.append((ci, si))
+    rows: list[list[dict[str, Any] | None]] = [[None] * len(seeds) for _ in candidates]
+    for i, row, exc in map_unordered(client, run_one, jobs):
+        ci, si = where[i]
+        rows[ci][si] = row if exc is None else {"status": "failed", "error": str(exc)}
+    out = []
+    for rs in rows:
+        js = [obj.run_value(r or {}) for r in rs]
+        out.append((obj.combine(js), js, [r or {} for r in rs]))
+    return out
+
+
+def _sampler(name: str, seed: int, n_trials: int) -> Any:
+    import optuna
+
+    if name == "tpe":
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return optuna.samplers.TPESampler(seed=seed, multivariate=True,
+                                              n_startup_trials=max(8, n_trials // 5))
+    if name == "random":
+        return optuna.samplers.RandomSampler(seed=seed)
+    if name == "cmaes":
+        return optuna.samplers.CmaEsSampler(seed=seed)  # needs the cmaes package
+    raise ValueError(f"unknown sampler {name!r} (tpe, random, cmaes)")
+
+
+def _summ(row: dict[str, Any]) -> dict[str, Any]:
+    keys = ["status", "error", "iae_x", "iae_y", "iae_z", "iae_psi", "rmse_pos", "tv_volts",
+            "saturation_frac", "nav_rmse_pos"]
+    return {k: row.get(k) for k in keys if k in row}
+
+
+def tune(cfg: TuneConfig, client: Client, exe: str, obj: Objective, out: str | Path,
+         log: Any = sys.stderr) -> dict[str, Any]:
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    t0 = time.perf_counter()
+    binary_id = binary_identity(exe)
+    known = list_params(exe, scenario=cfg.scenario, controller=cfg.controller)
+    dims = search_space(cfg.controller, known, cfg.grouping, cfg.span)
+    n_trials = max(1, cfg.budget // len(cfg.seeds))
+    dist = {d.name: optuna.distributions.FloatDistribution(d.low, d.high, log=True)
+            for d in dims}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        study = optuna.create_study(direction="minimize",
+                                    sampler=_sampler(cfg.sampler, cfg.sampler_seed, n_trials))
+    study.enqueue_trial({d.name: min(max(1.0, d.low), d.high) for d in dims})
+    history: list[dict[str, Any]] = []
+    best: dict[str, Any] | None = None
+    print(f"rov-tune: {cfg.controller}: {len(dims)} dims, {n_trials} trials x {len(cfg.seeds)} "
+          f"seeds = {n_trials * len(cfg.seeds)} SIL evaluations, batches of {cfg.batch}",
+          file=log)
+    while len(history) < n_trials:
+        b = min(cfg.batch, n_trials - len(history))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            trials = [study.ask(dist) for _ in range(b)]
+        values = [{d.name: float(t.params[d.name]) for d in dims} for t in trials]
+        results = _evaluate(client, exe, binary_id, cfg, [gains_of(dims, v) for v in values],
+                            cfg.seeds, obj)
+        for t, v, (j, js, rows) in zip(trials, values, results):
+            study.tell(t, j)
+            rec = {"trial": t.number, "params": v, "J": j, "J_per_seed": js,
+                   "failed_runs": sum(r.get("status") != STATUS_OK for r in rows)}
+            history.append(rec)
+            if best is None or j < best["J"]:
+                best = {**rec, "runs": [_summ(r) for r in rows]}
+        print(f"rov-tune: {cfg.controller}: {len(history)}/{n_trials} trials, best J "
+              f"{best['J']:.4g}" if best else "", file=log)
+    assert best is not None
+    nominal_gains = {t: float(known[t].value) for d in dims for t in d.targets
+                     if t in known and isinstance(known[t].value, float)}
+    best_gains = gains_of(dims, best["params"])
+    # The first trial starts from the nominal gains clipped into the search box; the nominal
+    # gains themselves (a zero gain lies outside any log box) are evaluated here, outside the
+    # search budget, on the tuning seeds and with the best gains on the validation seeds.
+    nom = _evaluate(client, exe, binary_id, cfg, [nominal_gains], cfg.seeds, obj)[0]
+    val = _evaluate(client, exe, binary_id, cfg, [nominal_gains, best_gains],
+                    cfg.validate_seeds, obj) if cfg.validate_seeds else []
+    elapsed = time.perf_counter() - t0
+    record = {
+        "controller": cfg.controller,
+        "procedure": "rov-tune (rovhil.campaign.tune): Optuna " + cfg.sampler.upper()
+                     + ", log-space search over the controller's main gains",
+        "config": asdict(cfg),
+        "objective": {**asdict(obj), "formula": obj.formula()},
+        "budget": {"sil_evaluations": n_trials * len(cfg.seeds), "trials": n_trials,
+                   "seeds_per_trial": len(cfg.seeds),
+                   "baseline_evaluations": len(cfg.seeds),
+                   "validation_evaluations": 2 * len(cfg.validate_seeds)},
+        "space": [asdict(d) for d in dims],
+        "nominal": {"gains": nominal_gains, "J": nom[0], "J_per_seed": nom[1],
+                    "runs": [_summ(r) for r in nom[2]],
+                    "J_validation": val[0][0] if val else None},
+        "start": {"params": history[0]["params"], "J": history[0]["J"]},
+        "best": {"trial": best["trial"], "J": best["J"], "J_per_seed": best["J_per_seed"],
+                 "params": best["params"], "gains": best_gains, "runs": best["runs"],
+                 "J_validation": val[1][0] if val else None,
+                 "J_validation_per_seed": val[1][1] if val else None},
+        "history": history,
+        "rov_sil": {"path": str(exe), "id": binary_id},
+        "wall_s": elapsed,
+        "optuna": optuna.__version__,
+    }
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_gains_ini(out / "gains.ini", best_gains, header=(
+        f"{cfg.controller} gains from rov-tune: {obj.formula()}\n"
+        f"scenario {cfg.scenario}, seeds {cfg.seeds}, {n_trials * len(cfg.seeds)} SIL "
+        f"evaluations; best J {best['J']:.6g} (nominal {nom[0]:.6g}); "
+        f"record: tune.json"))
+    (out / "tune.json").write_text(json.dumps(record, indent=2, default=str) + "\n")
+    (out / "tune.md").write_text(render_record(record))
+    return record
+
+
+def render_record(rec: dict[str, Any]) -> str:
+    cfg, b = rec["config"], rec["budget"]
+    lines = [
+        f"# rov-tune: {rec['controller']}", "",
+        f"- procedure: {rec['procedure']}",
+        f"- objective: {rec['objective']['formula']}",
+        f"- scenario {cfg['scenario']}, duration {cfg['duration'] or 'scenario default'}, noisy "
+        f"INS/KF feedback; tuning seeds {cfg['seeds']}, validation seeds {cfg['validate_seeds']}",
+        f"- budget: {b['trials']} trials x {b['seeds_per_trial']} seeds = {b['sil_evaluations']} "
+        f"SIL evaluations (+ {b['baseline_evaluations']} for the nominal gains, "
+        f"{b['validation_evaluations']} for validation); batches of "
+        f"{cfg['batch']}; sampler {cfg['sampler']} seed {cfg['sampler_seed']}; grouping "
+        f"{cfg['grouping']}; span x/÷ {cfg['span']:g}",
+        f"- rov_sil {rec['rov_sil']['path']} ({rec['rov_sil']['id']}), Optuna {rec['optuna']}, "
+        f"{rec['wall_s']:.0f} s", "",
+        "| | J (tuning seeds) | J (validation seeds) |", "| --- | ---: | ---: |",
+        f"| nominal gains | {rec['nominal']['J']:.4g} | {_f(rec['nominal']['J_validation'])} |",
+        f"| start (trial 0: nominal clipped into the box) | {rec['start']['J']:.4g} | |",
+        f"| best (trial {rec['best']['trial']}) | {rec['best']['J']:.4g} | "
+        f"{_f(rec['best']['J_validation'])} |", "",
+        "Factors multiply each gain's nominal value (log-space search):", "",
+        "| dimension (gains) | nominal | low | high | best factor | best gains |",
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for d in rec["space"]:
+        f = rec["best"]["params"][d["name"]]
+        lines.append(f"| {d['name']} ({', '.join(d['targets'])}) | "
+                     f"{', '.join(f'{b:.4g}' for b in d['base'])} | {d['low']:.4g} | "
+                     f"{d['high']:.4g} | {f:.4g} | "
+                     f"{', '.join(f'{b * f:.4g}' for b in d['base'])} |")
+    lines += ["", "Best run per tuning seed:", "",
+              "| seed | status | iae_x | iae_y | iae_z | tv_volts | saturation_frac |",
+              "| ---: | --- | ---: | ---: | ---: | ---: | ---: |"]
+    for seed, r in zip(cfg["seeds"], rec["best"]["runs"]):
+        lines.append(f"| {seed} | {r.get('status')} | {_f(r.get('iae_x'))} | {_f(r.get('iae_y'))}"
+                     f" | {_f(r.get('iae_z'))} | {_f(r.get('tv_volts'))} | "
+                     f"{_f(r.get('saturation_frac'))} |")
+    return "\n".join(lines) + "\n"
+
+
+def _f(v: Any) -> str:
+    try:
+        return f"{float(v):.4g}"
+    except (TypeError, ValueError):
+        return "n/a"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="rov-tune",
+        description="Tune a controller's main gains on rov_sil with a fixed budget and the same "
+                    "objective for every controller (noisy INS/KF in the loop, several seeds); "
+                    "writes gains.ini (rov_sil --gains), tune.json and tune.md.",
+        epilog="examples:\n  rov-tune --controller all\n"
+               "  rov-tune --controller pid --budget 300 --seeds 1-5 --out build/tune/pid\n"
+               "  rov-sil ... --gains build/tune/gains.ini",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--controller", required=True, choices=[*CONTROLLERS, "all"],
+                   help="controller to tune; all = each of them in turn, same settings")
+    p.add_argument("--scenario", default="paper_helix", help="scenario (default paper_helix)")
+    p.add_argument("--seeds", default="1-3", help="tuning seeds (default 1-3)")
+    p.add_argument("--validate-seeds", default="101-103",
+                   help="held-out seeds for nominal vs best ('' for none; default 101-103)")
+    p.add_argument("--duration", type=float, help="rov_sil --duration (default: the scenario's)")
+    p.add_argument("--budget", type=int, default=240,
+                   help="SIL evaluations for the search = trials x seeds (default 240)")
+    p.add_argument("--batch", type=int, default=8, help="trials evaluated together (default 8)")
+    p.add_argument("--grouping", choices=["grouped", "per-dof"], default="grouped",
+                   help="grouped: one value for x,y,z and one for psi per gain (default)")
+    p.add_argument("--span", type=float, default=10.0,
+                   help="search nominal/SPAN .. nominal*SPAN in log space (default 10)")
+    p.add_argument("--sampler", choices=["tpe", "random", "cmaes"], default="tpe")
+    p.add_argument("--sampler-seed", type=int, default=0)
+    p.add_argument("--iae-ref", type=float, default=0.02, help="m (default 0.02)")
+    p.add_argument("--tv-ref", type=float, default=40.0, help="V/s (default 40)")
+    p.add_argument("--w-tv", type=float, default=0.25, help="weight of tv_volts (default 0.25)")
+    p.add_argument("--w-sat", type=float, default=2.0,
+                   help="weight of saturation_frac (default 2)")
+    p.add_argument("--aggregate", choices=["mean", "median"], default="mean",
+                   help="over seeds (default mean)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="fixed override for every run (repeatable)")
+    p.add_argument("--timeout", type=float, default=300.0, help="per run, s")
+    p.add_argument("--out", metavar="DIR", help="default build/tune[/CONTROLLER]")
+    p.add_argument("--rov-sil", default="build/native/bin/rov_sil", metavar="PATH")
+    p.add_argument("--scheduler", default="local",
+                   help="'local' (LocalCluster), 'serial' or tcp://HOST:8786")
+    p.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    a = build_parser().parse_args(argv)
+    try:
+        fixed = {}
+        for s in a.set:
+            k, _, v = s.partition("=")
+            fixed[k.strip()] = float(v)
+        if not Path(a.rov_sil).is_file():
+            raise FileNotFoundError(f"rov_sil not found at {a.rov_sil} (make native)")
+        obj = Objective(iae_ref=a.iae_ref, tv_ref=a.tv_ref, w_tv=a.w_tv, w_sat=a.w_sat,
+                        j_fail=J_FAIL, aggregate=a.aggregate)
+        ctls = list(CONTROLLERS) if a.controller == "all" else [a.controller]
+        base = Path(a.out or "build/tune")
+        client = open_client(a.scheduler, a.workers)
+        records = []
+        try:
+            for c in ctls:
+                cfg = TuneConfig(controller=c, scenario=a.scenario, seeds=parse_seeds(a.seeds),
+                                 validate_seeds=parse_seeds(a.validate_seeds)
+                                 if a.validate_seeds else [],
+                                 duration=a.duration, budget=a.budget, batch=a.batch,
+                                 grouping=a.grouping, span=a.span, sampler=a.sampler,
+                                 sampler_seed=a.sampler_seed, timeout=a.timeout, fixed=fixed)
+                out = base / c if (a.controller == "all" or a.out is None) else base
+                rec = tune(cfg, client, a.rov_sil, obj, out)
+                records.append(rec)
+                print(f"rov-tune: {c}: best J {rec['best']['J']:.4g} (nominal "
+                      f"{rec['nominal']['J']:.4g}); validation {_f(rec['best']['J_validation'])}"
+                      f" (nominal {_f(rec['nominal']['J_validation'])}) -> {out / 'gains.ini'}")
+        finally:
+            client.close()
+        if len(records) > 1:
+            allg: dict[str, float] = {}
+            for r in records:
+                allg.update(r["best"]["gains"])
+            write_gains_ini(base / "gains.ini", allg, header=(
+                "gains of every controller from rov-tune --controller all (same objective, "
+                "budget and seeds); records: <controller>/tune.json"))
+            (base / "tune.md").write_text("\n".join(render_record(r) for r in records))
+            print(f"rov-tune: all gains -> {base / 'gains.ini'}")
+    except KeyboardInterrupt:
+        print("rov-tune: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, FileNotFoundError, RuntimeError, OSError) as e:
+        print(f"rov-tune: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
