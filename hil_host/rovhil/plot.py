@@ -216,7 +216,7 @@ def fig_disturbance(runs: Sequence[Run], steps: Sequence[float] | None = None) -
         ax.set_xlabel("time (s)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=7)
-        axes[0][j].set_title(f"current step at {step:g} s", fontsize=10)
+        axes[0][j].set_title(f"current step at {step:.1f} s", fontsize=10)
     axes[0][0].legend(loc="best", fontsize=8)
     fig.suptitle(
         "Fig. 13: disturbance response, tracking error around the ocean-current steps "
