@@ -53,6 +53,16 @@ static void sil_err(sil_result *r, const char *fmt, ...)
     va_end(ap);
 }
 
+/* Bounded copy (names and values longer than the fields are cut; such a name is then unknown
+ * and reported as such, never silently matched). */
+static void copy_str(char *dst, size_t cap, const char *src)
+{
+    const size_t n = strlen(src);
+    const size_t k = (n < cap - 1u) ? n : cap - 1u;
+    memcpy(dst, src, k);
+    dst[k] = '\0';
+}
+
 static int kv_add(sil_kv_list *l, const char *name, const char *value, const char *origin)
 {
     if (l->n == l->cap) {
@@ -66,9 +76,9 @@ static int kv_add(sil_kv_list *l, const char *name, const char *value, const cha
         l->cap = cap;
     }
     sil_kv *e = &l->kv[l->n++];
-    snprintf(e->name, sizeof e->name, "%s", name);
-    snprintf(e->value, sizeof e->value, "%s", value);
-    snprintf(e->origin, sizeof e->origin, "%s", origin);
+    copy_str(e->name, sizeof e->name, name);
+    copy_str(e->value, sizeof e->value, value);
+    copy_str(e->origin, sizeof e->origin, origin);
     return 0;
 }
 

@@ -129,3 +129,26 @@ def test_bluerov2_heavy() -> None:
         p.step([10.0, 10.0, 0.0, 0.0], 1e-2)
     assert p.nu[0] > 0.3
     assert np.all(np.isfinite(p.eta))
+
+
+def test_sensor_rates_hold_over_a_long_run() -> None:
+    """Every whole second of a 100 s run has 200 IMU and 10 DVL samples (±1 at the edges).
+
+    Regression: rounding of the accumulated plant time once re-armed the sample index it had
+    just used, doubling the IMU rate from t = 41 s on.
+    """
+    p = Plant("kaxan")
+    p.reset(seed=1)
+    imu: dict[int, int] = {}
+    dvl: dict[int, int] = {}
+    for _ in range(100_000):
+        p.step([0.0, 0.0, 0.0, 0.0], 0.001)
+        mask, _ = p.poll_sensors()
+        sec = int(p.time)
+        if mask & 1:
+            imu[sec] = imu.get(sec, 0) + 1
+        if mask & 2:
+            dvl[sec] = dvl.get(sec, 0) + 1
+    for sec in range(1, 99):
+        assert abs(imu[sec] - 200) <= 1, (sec, imu[sec])
+        assert abs(dvl[sec] - 10) <= 1, (sec, dvl[sec])

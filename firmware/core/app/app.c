@@ -3,11 +3,15 @@
 #include <math.h>
 #include <string.h>
 
+#include "math/angle.h"
+
 static const param_desc k_app_desc[] = {
     {"app.align_s", "s", offsetof(app_config, align_s), 0.1f, 60.0f},
     {"app.sensor_timeout_s", "s", offsetof(app_config, sensor_timeout_s), 0.005f, 10.0f},
     {"app.max_imu_dt_s", "s", offsetof(app_config, max_imu_dt_s), 0.001f, 1.0f},
     {"app.auto_start", "", offsetof(app_config, auto_start), 0.0f, 1.0f},
+    {"app.rate_lpf_hz", "Hz", offsetof(app_config, rate_lpf_hz), 0.0f, 100.0f},
+    {"app.vel_lpf_hz", "Hz", offsetof(app_config, vel_lpf_hz), 0.0f, 100.0f},
 };
 static const param_table k_app_table = {k_app_desc, sizeof k_app_desc / sizeof k_app_desc[0]};
 
@@ -37,6 +41,10 @@ void app_params_default(app_params *p)
     p->app.sensor_timeout_s = 0.1f;
     p->app.max_imu_dt_s = 0.05f;
     p->app.auto_start = 1.0f;
+    /* 5 Hz: well above the closed-loop bandwidth (the motors alone lag 0.25 s, 0.64 Hz) and
+     * it removes most of the gyro's white noise from the derivative terms (docs/sil.md). */
+    p->app.rate_lpf_hz = 5.0f;
+    p->app.vel_lpf_hz = 0.0f;
     ins_config_default(&p->ins);
     traj_config_default(&p->traj);
     ctrl_config_default(&p->ctrl);
@@ -184,6 +192,7 @@ int app_start(app_t *a, float t_s)
     traj_start(&a->traj, t_s, eta0);
     ctrl_start(&a->ctrl, t_s);
     a->t_track0 = t_s;
+    a->nu_filt_init = false;
     a->mode = APP_MODE_TRACKING;
     return 0;
 }
@@ -269,6 +278,26 @@ static void app_navigate(app_t *a, float t_s)
     a->heading_pending = false;
 }
 
+/* First-order low-pass of the velocity the controller sees; f = 0 passes through. The same
+ * filter serves every controller, so the comparison stays fair. */
+static void app_filter_nu(app_t *a, const float nu[6], float dt)
+{
+    if (!a->nu_filt_init || !(dt > 0.0f)) {
+        memcpy(a->nu_filt, nu, sizeof a->nu_filt);
+        a->nu_filt_init = true;
+        return;
+    }
+    for (int i = 0; i < 6; ++i) {
+        const float f = (i < 3) ? a->p.app.vel_lpf_hz : a->p.app.rate_lpf_hz;
+        if (f > 0.0f) {
+            const float k = 1.0f - expf(-2.0f * ROV_PI_F * f * dt);
+            a->nu_filt[i] += k * (nu[i] - a->nu_filt[i]);
+        } else {
+            a->nu_filt[i] = nu[i];
+        }
+    }
+}
+
 static bool app_all_finite(const float *v, size_t n)
 {
     for (size_t i = 0; i < n; ++i) {
@@ -315,7 +344,8 @@ void app_cycle(app_t *a, float t_s, app_output *out)
 
     if (a->mode == APP_MODE_TRACKING) {
         const float *eta = a->state_override ? a->eta_override : out->nav.eta;
-        const float *nu = a->state_override ? a->nu_override : out->nav.nu;
+        app_filter_nu(a, a->state_override ? a->nu_override : out->nav.nu, dt);
+        const float *nu = a->nu_filt;
         traj_eval(&a->traj, t_s, &out->ref);
         (void)ctrl_step(&a->ctrl, &out->ref, eta, nu, t_s, dt, &out->ctrl);
         alloc_solve(&a->alloc, out->ctrl.tau, &out->alloc);

@@ -44,6 +44,10 @@ typedef struct {
     float max_imu_dt_s;     /**< app.max_imu_dt_s: larger IMU gaps are clamped, s */
     float auto_start;       /**< app.auto_start: 1 = start tracking as soon as aligned (SIL);
                                  0 = wait for app_start() (the board, on a command) */
+    float rate_lpf_hz;      /**< app.rate_lpf_hz: first-order low-pass on the body rates the
+                                 controller sees (gyro noise would otherwise go straight into
+                                 the yaw derivative term); 0 = off, Hz */
+    float vel_lpf_hz;       /**< app.vel_lpf_hz: same on the body velocities; 0 = off, Hz */
 } app_config;
 
 /** Every tunable of the firmware, each reachable by its stable name. */
@@ -111,6 +115,8 @@ typedef struct {
     float t_last_cycle;
     bool have_cycle;
     bool aligned;
+    float nu_filt[6]; /* controller's low-passed nu (app.rate_lpf_hz, app.vel_lpf_hz) */
+    bool nu_filt_init;
     bool state_override;
     float eta_override[6];
     float nu_override[6];

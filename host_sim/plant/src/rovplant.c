@@ -830,7 +830,11 @@ static void sample_due(rovplant *p)
 {
     for (int s = 0; s < S_COUNT; ++s) {
         const double rate = sensor_rate(&p->cfg, s);
-        if (!(rate > 0.0) || p->t < (double)p->next_n[s] / rate - 1e-9) {
+        /* Due when t * rate reaches the next sample index. The same tolerance (in samples)
+         * decides "due" and the next index, so a time a hair below a sample instant can never
+         * re-arm the index it just sampled (which once doubled the IMU rate from t = 41 s). */
+        const double tol = 1e-6;
+        if (!(rate > 0.0) || p->t * rate + tol < (double)p->next_n[s]) {
             continue;
         }
         switch (s) {
@@ -849,7 +853,7 @@ static void sample_due(rovplant *p)
         }
         p->pending |= 1u << s;
         p->latest.t_s = p->t;
-        p->next_n[s] = (uint64_t)floor(p->t * rate + 1e-9) + 1u;
+        p->next_n[s] = (uint64_t)floor(p->t * rate + tol) + 1u;
     }
 }
 
