@@ -81,3 +81,12 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/stack_report.txt
   DEPENDS rov_fw ${_stack_ann} ${_stack_py}
   COMMENT "stack_report.txt (tools/target/stack_report.py)")
 add_custom_target(rov_fw_stack_report ALL DEPENDS ${CMAKE_BINARY_DIR}/stack_report.txt)
+
+# On-target tests and benchmark images (preset cortex-m4f-tests); needs ROV_QEMU.
+option(ROV_TARGET_TESTS "Build the on-target cmocka tests and benchmark images for QEMU" OFF)
+if(ROV_TARGET_TESTS)
+  if(NOT ROV_QEMU)
+    message(FATAL_ERROR "ROV_TARGET_TESTS needs ROV_QEMU=ON")
+  endif()
+  add_subdirectory(${CMAKE_SOURCE_DIR}/tests/target ${CMAKE_BINARY_DIR}/tests/target)
+endif()
