@@ -123,3 +123,29 @@ if(NOT EXISTS ${CMAKE_BINARY_DIR}/CTestTestfile.cmake OR
   file(WRITE ${CMAKE_BINARY_DIR}/CTestTestfile.cmake
        "# Written by tests/target/CMakeLists.txt\nsubdirs(\"tests/target\")\n")
 endif()
+
+# CAN over UART end to end (tools/target/slcan_smoke.py over QEMU's serial socket):
+#   port.fw_slcan        400 ticks of the stub app: E2E-valid zero ThrusterCmd frames
+#   port.fw_fault_slcan  a BusFault at tick 100 with a silent stub: exactly one zero command
+#                        (sent by the fault handler's safe hook) and exit 0x43
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+foreach(v slcan fault_slcan)
+  add_executable(rov_fw_${v} ${_port}/main.c ${_port}/app_stub.c)
+  set_target_properties(rov_fw_${v} PROPERTIES SUFFIX ".elf"
+                        RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/target_images)
+  target_link_libraries(rov_fw_${v} PRIVATE -Wl,--whole-archive rov_bsp -Wl,--no-whole-archive
+                        rov_port_portable rov_proto rov_math rov_param m)
+  target_link_options(rov_fw_${v} PRIVATE -T${_port}/stm32f405.ld -nostartfiles
+                      --specs=nano.specs --specs=nosys.specs -Wl,--defsym=ROV_QEMU=1)
+  rov_warnings(rov_fw_${v})
+endforeach()
+target_compile_definitions(rov_fw_slcan PRIVATE ROV_RUN_TICKS=400u)
+target_compile_definitions(rov_fw_fault_slcan PRIVATE ROV_FAULT_AT_TICK=100u ROV_STUB_SILENT)
+add_test(NAME port.fw_slcan COMMAND ${Python3_EXECUTABLE}
+         ${CMAKE_SOURCE_DIR}/tools/target/slcan_smoke.py $<TARGET_FILE:rov_fw_slcan>
+         --expect-exit 0 --min-frames 100)
+add_test(NAME port.fw_fault_slcan COMMAND ${Python3_EXECUTABLE}
+         ${CMAKE_SOURCE_DIR}/tools/target/slcan_smoke.py $<TARGET_FILE:rov_fw_fault_slcan>
+         --expect-exit 67 --min-frames 1 --max-frames 1)
+set_tests_properties(port.fw_slcan port.fw_fault_slcan PROPERTIES LABELS "target;port"
+                     TIMEOUT 60)

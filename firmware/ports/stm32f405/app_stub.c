@@ -3,6 +3,7 @@
  * port: the thrusters stay disabled; every cycle sends the E2E-protected ThrusterCmd with
  * Enable = 0 and 0 V on all four (the same frame the fault handlers send), so a bench or the
  * emulator sees the board alive and safe.
+ * ROV_STUB_SILENT (a test image only): no frame per cycle, so the one from the fault path shows.
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -48,7 +49,9 @@ void port_app_on_frame(const board_can_frame *f, float t_s)
 void port_app_cycle(float t_s)
 {
     (void)t_s;
+#ifndef ROV_STUB_SILENT /* fault-path test image: only the safe hook may send */
     send_zero_command(board_can_send);
+#endif
 }
 
 void port_app_safe_outputs(void)

@@ -4,8 +4,11 @@
  *   board_init -> safe hook -> port_app_init -> watchdog -> scheduler
  *   every tick: received frames -> port_app_on_frame; port_app_cycle; watchdog kick
  *
- * ROV_RUN_TICKS (QEMU smoke runs only): leave after that many ticks with exit code 0, or
- * 0x20 + n when a check failed, so CTest can run the image as a test.
+ * QEMU test images only (tests/target/CMakeLists.txt), never in rov_fw:
+ *   ROV_RUN_TICKS       leave after that many ticks with exit code 0, or 0x2n when a check
+ *                       failed, so CTest can run the image as a test;
+ *   ROV_FAULT_AT_TICK   write to a reserved address at that tick: the BusFault path must send
+ *                       the zero command through the safe hook and exit with 0x43.
  */
 #include <stdint.h>
 
@@ -53,6 +56,11 @@ int main(void)
         }
         port_app_cycle(t_s);
         board_watchdog_kick();
+#ifdef ROV_FAULT_AT_TICK
+        if (tick == ROV_FAULT_AT_TICK) {
+            *(volatile uint32_t *)(uintptr_t)0x1FFFFFF0u = 1u; /* reserved: BusFault */
+        }
+#endif
 #if ROV_RUN_TICKS > 0
         if (tick >= ROV_RUN_TICKS) {
             /* Smoke-run checks: scheduler kept its rate, nothing overran. */
