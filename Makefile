@@ -11,7 +11,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
-.PHONY: all setup native native-asan native-release test test-c test-asan test-py firmware \
+.PHONY: all setup native native-asan native-release test test-c test-asan test-py test-fuzz fuzz firmware \
         lint sil sil-ablation bench clean help
 
 all: native
@@ -21,6 +21,7 @@ help:
 	@echo "make test       all tests (native, ASan+UBSan, firmware build, Python)"
 	@echo "make sil-ablation  truth feedback / INS only / INS+KF / no dead-zone compensation"
 	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
+	@echo "make fuzz       libFuzzer targets, FUZZ_SECONDS each (default 60)"
 	@echo "make lint       cppcheck (+ clang-tidy if installed)"
 	@echo "make bench      benchmarks -> build/bench/results.json"
 	@echo "make clean      remove build/ (keeps .venv)"
@@ -50,8 +51,15 @@ test-asan: native-asan
 test-py: native
 	$(PY) -m pytest -c hil_host/pyproject.toml --rootdir . tests/python
 
-test: test-c test-asan firmware test-py
+# libFuzzer smoke run (5 s per target); `make fuzz` runs each for FUZZ_SECONDS (default 60).
+test-fuzz: setup
+	tools/fuzz.sh 5
+
+test: test-c test-asan firmware test-py test-fuzz
 	@echo "make test: all test suites passed"
+
+fuzz: setup
+	tools/fuzz.sh $(or $(FUZZ_SECONDS),60)
 
 firmware: setup
 	cmake --preset cortex-m4f >/dev/null
