@@ -136,8 +136,11 @@ int board_can_send(const board_can_frame *f)
 
 int board_can_send_polled(const board_can_frame *f)
 {
-    /* Both transports are already polled on the send side. */
-    return board_can_send(f);
+#ifdef ROV_CAN_OVER_UART
+    return link_send(f); /* the UART side is polled already */
+#else
+    return bxcan_send_polled(f);
+#endif
 }
 
 int board_can_receive(board_can_frame *f)

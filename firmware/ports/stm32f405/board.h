@@ -90,7 +90,8 @@ uint32_t board_sched_wait(void);
 uint32_t board_sched_overruns(void);
 /** Scheduler period in seconds (1 / rate_hz), 0 before board_sched_start(). */
 float board_sched_period_s(void);
-/** Monotonic microseconds since board_sched_start() (tick count + SysTick sub-tick), ISR-safe. */
+/** Monotonic microseconds since board_sched_start() (tick count + SysTick sub-tick). With
+ *  interrupts masked across a tick boundary it lags by one period until SysTick is served. */
 uint64_t board_time_us(void);
 
 /* ------------------------------------------------------------------------------------------ */
@@ -136,7 +137,8 @@ void board_can_stats_get(board_can_stats *s);
 
 /** Blocking polled write of len bytes (bounded: each byte waits at most ~1 ms for TXE). */
 void board_uart_write(const void *buf, size_t len);
-/** Copies up to cap received bytes (interrupt-filled ring); returns how many. */
+/** Copies up to cap received bytes (interrupt-filled ring); returns how many. With
+ *  ROV_CAN_OVER_UART the SLCAN link owns the received bytes: read nothing here. */
 size_t board_uart_read(uint8_t *buf, size_t cap);
 /** Bytes lost because the RX ring was full or the USART overran. */
 uint32_t board_uart_rx_overruns(void);
@@ -162,7 +164,9 @@ typedef void (*board_safe_hook)(void);
 void board_set_safe_hook(board_safe_hook hook);
 /** Runs the safe hook (at most once per fault, re-entry is ignored). */
 void board_safe_outputs(void);
-/** board_can_send() that works with interrupts masked (used by safe hooks). Same returns. */
+/** board_can_send() for the safe hooks: works with interrupts masked; on bxCAN it aborts
+ *  pending mailboxes if none is free and waits (bounded, ~ms) until the frame has left.
+ *  Same returns. */
 int board_can_send_polled(const board_can_frame *f);
 
 typedef enum {

@@ -24,6 +24,7 @@ void semihost_write0(const char *s);
 /* can_bxcan.c / uart.c */
 int bxcan_init(uint32_t pclk1_hz, uint32_t bitrate, bool loopback);
 int bxcan_send(const board_can_frame *f);
+int bxcan_send_polled(const board_can_frame *f);
 int bxcan_receive(board_can_frame *f);
 void bxcan_stats(board_can_stats *s);
 int usart1_init(uint32_t pclk2_hz, uint32_t baud);

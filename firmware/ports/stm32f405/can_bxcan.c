@@ -162,6 +162,32 @@ int bxcan_send(const board_can_frame *f)
     return BOARD_OK;
 }
 
+/*
+ * For the fault path: the zero command must reach the bus even when all 3 mailboxes hold
+ * stale commands. Aborts them (ABRQ, RM0090 32.7.5), sends f, and waits (bounded) for its
+ * transmission to complete so it leaves before the reset that follows.
+ */
+int bxcan_send_polled(const board_can_frame *f)
+{
+    int rc = bxcan_send(f);
+    if (rc == BOARD_EBUSY) {
+        CAN_TSR = (1u << 7) | (1u << 15) | (1u << 23); /* ABRQ0..2 */
+        for (uint32_t i = 0; i < CAN_TIMEOUT_LOOPS && (CAN_TSR & (7u << 26)) == 0u; ++i) {
+        }
+        rc = bxcan_send(f);
+    }
+    if (rc != BOARD_OK) {
+        return rc;
+    }
+    /* All mailboxes empty again = our frame went out (or was the last one to fail). */
+    for (uint32_t i = 0; i < CAN_TIMEOUT_LOOPS; ++i) {
+        if ((CAN_TSR & (7u << 26)) == (7u << 26)) {
+            return BOARD_OK;
+        }
+    }
+    return BOARD_EBUSY;
+}
+
 int bxcan_receive(board_can_frame *f)
 {
     if (f == NULL) {

@@ -23,6 +23,14 @@ void MemManage_Handler(void);
 void BusFault_Handler(void);
 void UsageFault_Handler(void);
 
+/* The asm below and startup.c's Default_Handler load these kinds as literals. */
+typedef char fault_kinds_match_asm[(BOARD_FAULT_HARD == 1 && BOARD_FAULT_MEMMANAGE == 2 &&
+                                    BOARD_FAULT_BUS == 3 && BOARD_FAULT_USAGE == 4 &&
+                                    BOARD_FAULT_STACK_OVERFLOW == 5 &&
+                                    BOARD_FAULT_UNEXPECTED_IRQ == 6 && BOARD_FAULT_NMI == 7)
+                                       ? 1
+                                       : -1];
+
 static board_fault_record s_noinit __attribute__((section(".noinit")));
 static board_fault_record s_last;
 static bool s_have_last;
