@@ -43,7 +43,8 @@ static void usage(FILE *f)
         f);
 }
 
-int main(int argc, char **argv)
+/* The whole command line; sets has room for argc entries (every --set). */
+static int run_cli(int argc, char **argv, const char **sets)
 {
     static const struct option opts[] = {
         {"scenario", required_argument, NULL, 's'},
@@ -65,11 +66,6 @@ int main(int argc, char **argv)
     memset(&o, 0, sizeof o);
     o.controller = "hsmc";
     o.seed = 1;
-    const char **sets = calloc((size_t)argc + 1u, sizeof *sets);
-    if (sets == NULL) {
-        fputs("rov_sil: out of memory\n", stderr);
-        return 1;
-    }
     int list_params = 0;
     int c;
     while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -133,7 +129,6 @@ int main(int argc, char **argv)
     }
     if (sil_run(&o, &r) < 0) {
         fprintf(stderr, "rov_sil: error: %s\n", r.error);
-        free(sets);
         return 1;
     }
     printf("rov_sil: %s %s seed %llu: iae x %.4f y %.4f z %.4f psi %.4f, rmse_pos %.4f m, "
@@ -141,6 +136,17 @@ int main(int argc, char **argv)
            r.scenario_name, o.controller, (unsigned long long)o.seed, r.m.iae[0], r.m.iae[1],
            r.m.iae[2], r.m.iae[3], r.m.rmse_pos, r.m.nav_rmse_pos, r.m.tv_volts, r.rt_factor,
            o.out_dir);
-    free(sets);
     return r.m.nan_outputs == 0 ? 0 : 3;
+}
+
+int main(int argc, char **argv)
+{
+    const char **sets = calloc((size_t)argc + 1u, sizeof *sets);
+    if (sets == NULL) {
+        fputs("rov_sil: out of memory\n", stderr);
+        return 1;
+    }
+    const int rc = run_cli(argc, argv, sets);
+    free(sets);
+    return rc;
 }

@@ -49,7 +49,8 @@ static void sil_err(sil_result *r, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(r->error, sizeof r->error, fmt, ap);
+    /* clang-analyzer reports a false "uninitialized va_list" here (va_start is right above). */
+    vsnprintf(r->error, sizeof r->error, fmt, ap); // NOLINT(clang-analyzer-valist.Uninitialized)
     va_end(ap);
 }
 
@@ -556,7 +557,7 @@ int sil_run(const sil_options *o, sil_result *r)
      * tracks for duration_s. If alignment never completes, give up after a minute more. */
     const double t_give_up = (double)su.ap.app.align_s + su.st.duration_s + 60.0;
     double t_track0 = -1.0;
-    double t_end = t_give_up;
+    double t_end = 0.0;
     double volts[4] = {0, 0, 0, 0};
     app_output out;
     rovplant_sensors sens;
