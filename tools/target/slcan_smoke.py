@@ -76,11 +76,11 @@ def main() -> int:
                 pass
 
         deadline = time.monotonic() + 10.0
-        while b"ROV_FW ready\r" not in rx and time.monotonic() < deadline:
+        while b"#ROV_FW ready\r" not in rx and time.monotonic() < deadline:
             read_some()
-        if b"ROV_FW ready\r" not in rx:
+        if b"#ROV_FW ready\r" not in rx:
             failures.append("no ready banner")
-        rx = rx.split(b"ROV_FW ready\r", 1)[-1]
+        rx = rx.split(b"#ROV_FW ready\r", 1)[-1]
         sock.sendall(b"C\rS8\rV\rO\r")
         deadline = time.monotonic() + 5.0
         while b"V1013\r" not in rx and time.monotonic() < deadline:

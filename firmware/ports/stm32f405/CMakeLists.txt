@@ -7,13 +7,17 @@
 #                       without a debugger faults)
 #   ROV_CAN_OVER_UART   board_can_* carried as SLCAN over USART1 instead of bxCAN1
 #                       (default: ON with ROV_QEMU, which has no bxCAN model)
+#   ROV_SLCAN_START_OPEN the SLCAN link sends frames before the host's "O" (default: ROV_QEMU)
 #   ROV_PORT_APP_SOURCE the file implementing port_app.h (default app_stub.c)
 enable_language(ASM)
 option(ROV_QEMU "Build the STM32F405 image for QEMU netduinoplus2 (semihosting exits)" OFF)
 if(ROV_QEMU)
   option(ROV_CAN_OVER_UART "CAN frames as SLCAN over USART1" ON)
+  # Under QEMU the host's "O" often arrives before USART1 is enabled and is lost: start open.
+  option(ROV_SLCAN_START_OPEN "SLCAN link forwards frames before the host sends O" ON)
 else()
   option(ROV_CAN_OVER_UART "CAN frames as SLCAN over USART1" OFF)
+  option(ROV_SLCAN_START_OPEN "SLCAN link forwards frames before the host sends O" OFF)
 endif()
 set(ROV_PORT_APP_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/app_stub.c CACHE FILEPATH
     "Implementation of port_app.h linked into rov_fw")
@@ -45,6 +49,9 @@ if(ROV_QEMU)
 endif()
 if(ROV_CAN_OVER_UART)
   target_compile_definitions(rov_bsp PUBLIC ROV_CAN_OVER_UART)
+  if(ROV_SLCAN_START_OPEN)
+    target_compile_definitions(rov_bsp PUBLIC ROV_SLCAN_START_OPEN)
+  endif()
 endif()
 rov_warnings(rov_bsp)
 

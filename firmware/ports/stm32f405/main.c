@@ -26,7 +26,9 @@
 
 int main(void);
 
-static const char k_banner[] = "\rROV_FW ready\r";
+/* Starts with a character no SLCAN reader takes for a frame (python-can reads T t R r x d D b B
+ * as frames): hosts may wait for it, adapters ignore it. */
+static const char k_banner[] = "\r#ROV_FW ready\r";
 
 int main(void)
 {
