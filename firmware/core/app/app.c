@@ -229,6 +229,46 @@ int app_set_controller(app_t *a, ctrl_kind kind)
     return 0;
 }
 
+int app_set_params(app_t *a, const app_params *p)
+{
+    if (a->mode == APP_MODE_TRACKING) {
+        return -1;
+    }
+    int rc = app_validate(p);
+    if (rc < 0) {
+        return rc;
+    }
+    if (a->mode == APP_MODE_FAULT || memcmp(&p->ins, &a->p.ins, sizeof p->ins) != 0 ||
+        memcmp(&p->app, &a->p.app, sizeof p->app) != 0) {
+        const ctrl_kind kind = a->kind;
+        return app_init(a, p, kind);
+    }
+    /* Build into temporaries first so a refused configuration leaves the app as it was. */
+    traj_t traj;
+    ctrl_t ctrl;
+    alloc_t alloc;
+    thrmap_t thrmap;
+    app_params np = *p;
+    if ((rc = traj_init(&traj, &np.traj)) < 0) {
+        return rc;
+    }
+    if ((rc = alloc_init(&alloc, &np.alloc)) < 0) {
+        return rc;
+    }
+    if ((rc = thrmap_init(&thrmap, &np.thrmap)) < 0) {
+        return rc;
+    }
+    if ((rc = ctrl_init(&ctrl, &np.ctrl, a->kind)) < 0) {
+        return rc;
+    }
+    a->p = np;
+    a->traj = traj;
+    a->ctrl = ctrl;
+    a->alloc = alloc;
+    a->thrmap = thrmap;
+    return 0;
+}
+
 void app_override_state(app_t *a, const float eta[6], const float nu[6])
 {
     memcpy(a->eta_override, eta, sizeof a->eta_override);

@@ -153,6 +153,13 @@ int app_start(app_t *a, float t_s);
 int app_start_trajectory(app_t *a, const traj_config *c, float t_s);
 /** Stops tracking: back to APP_MODE_READY (0 V) if aligned. Never leaves APP_MODE_FAULT. */
 void app_stop(app_t *a);
+/** Replaces the parameters of an app that is not tracking (the board's parameter service).
+ *  When the ins.* and app.* sections are unchanged and the app is not in APP_MODE_FAULT, the
+ *  trajectory, controller, allocation and voltage map are re-initialised and the INS keeps its
+ *  alignment; otherwise the whole app restarts (app_init(), a new alignment). Returns 0, -1
+ *  while APP_MODE_TRACKING (nothing changed), PARAM_ERANGE or a module's negative error (the
+ *  app is then unchanged, except after a failed full restart: call app_init() again). */
+int app_set_params(app_t *a, const app_params *p);
 /** Selects the controller (takes effect at the next app_start()). Returns 0 or ctrl_init()'s
  *  negative error. */
 int app_set_controller(app_t *a, ctrl_kind kind);

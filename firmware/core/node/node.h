@@ -1,0 +1,282 @@
+/**
+ * @file node.h
+ * @brief The board's CAN node: frames in, the application (app.h) in the middle, frames out.
+ *        Modes (DISARMED / ARMED / TRACKING / HOLD / FAILSAFE), failsafes, the parameter
+ *        service and the telemetry schedule of docs/protocol.md ("Board behaviour").
+ *
+ * No I/O (libcanard style): the port pushes every received frame into node_ingest(), calls
+ * node_cycle() (or node_cycle_tick() in lockstep) at the control rate, and drains the frames to
+ * send with node_drain() after each cycle. Every layout comes from the generated codec
+ * (proto/can_codec.h) and every protected frame goes through proto/e2e.h.
+ *
+ * Receive path (node_ingest): unknown ID, a DLC other than the DBC's, or an E2E rejection
+ * (CRC, repeated, counter jump, counter 15) drops the frame and counts it (node_diag). Commands
+ * (ArmCmd, ModeCmd, ControllerSel, TrajStart, ParamSet, ParamGet) accept a counter step of 1
+ * only; streams (sensors, MotorStatus, HostHeartbeat, HilTick) up to node_config.stream_max_delta.
+ * When the host heartbeat goes stale every receiver is resynchronised, so a restarted host's
+ * first frames are accepted.
+ *
+ * Modes (BoardHeartbeat.Mode; value = ROV_CAN_BOARD_HEARTBEAT_MODE_*_CHOICE):
+ *   DISARMED -> ARMED      ArmCmd ARM (valid E2E) while node_arm_ready(): INS aligned and
+ *                          healthy, host heartbeat and IMU fresh, all four motor drivers
+ *                          reporting without fault (unless !require_motors); else refused.
+ *   ARMED -> TRACKING      ModeCmd TRACKING (configured traj.* trajectory) or TrajStart
+ *                          (the frame's trajectory; HOLD_HERE gives HOLD).
+ *   ARMED -> HOLD          ModeCmd HOLD: hold the pose estimated at that moment.
+ *   TRACKING/HOLD -> ARMED ModeCmd ARMED (0 V).
+ *   any -> DISARMED        ArmCmd DISARM or ModeCmd DISARMED.
+ *   ARMED/TRACKING/HOLD -> FAILSAFE on a failsafe check; 0 V in the same cycle; the cause is
+ *                          latched (reported until the next successful ARM); FAILSAFE is left
+ *                          only by DISARM (then ARM again).
+ * Outputs: ThrusterCmd every cycle, Enable = 1 and the app's voltages only in TRACKING/HOLD;
+ * otherwise Enable = 0 and 0 V on all four.
+ *
+ * Storage is the caller's (one node_t, the port's instance): no heap, no globals, no stdio.
+ * node_ingest() and node_cycle() are bounded (one app_cycle() and a fixed number of frames).
+ */
+#ifndef ROV_NODE_NODE_H
+#define ROV_NODE_NODE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "app/app.h"
+#include "proto/e2e.h"
+
+/** Board modes, the DBC's BoardHeartbeat.Mode values. */
+typedef enum {
+    NODE_MODE_DISARMED = 0,
+    NODE_MODE_ARMED = 1,
+    NODE_MODE_TRACKING = 2,
+    NODE_MODE_HOLD = 3,
+    NODE_MODE_FAILSAFE = 4
+} node_mode;
+
+/** Failsafe causes, the DBC's BoardHeartbeat.Cause values. */
+typedef enum {
+    NODE_CAUSE_NONE = 0,
+    NODE_CAUSE_HOST_HEARTBEAT_TIMEOUT = 1,
+    NODE_CAUSE_SENSOR_TIMEOUT = 2,
+    NODE_CAUSE_INS_UNHEALTHY = 3,
+    NODE_CAUSE_MOTOR_FAULT = 4,
+    NODE_CAUSE_MOTOR_SILENT = 5,
+    NODE_CAUSE_NON_FINITE = 6,
+    NODE_CAUSE_DISARM_IN_MOTION = 7,
+    NODE_CAUSE_INTERNAL = 8
+} node_cause;
+
+/** Parameter service tables, the DBC's ParamSet.Table values; index i of table t is the i-th
+ *  app parameter (app_param_info() order) whose name starts with node_table_prefix(t). */
+typedef enum {
+    NODE_TABLE_HSMC = 0,
+    NODE_TABLE_STA = 1,
+    NODE_TABLE_PID = 2,
+    NODE_TABLE_TRAJ = 3,
+    NODE_TABLE_INS = 4,
+    NODE_TABLE_ALLOC = 5,
+    NODE_TABLE_THRMAP = 6,
+    NODE_TABLE_APP = 7
+} node_table;
+#define NODE_N_TABLES 8u
+
+/** ParamValue.Status values. */
+#define NODE_PARAM_OK 0u
+#define NODE_PARAM_NOT_FOUND 1u
+#define NODE_PARAM_OUT_OF_RANGE 2u
+#define NODE_PARAM_REFUSED_ARMED 3u
+#define NODE_PARAM_BAD_TABLE 4u
+
+/* Results of node_ingest() (>= 0 used, < 0 dropped and counted). */
+#define NODE_OK 0           /**< frame accepted and used */
+#define NODE_IGNORED 1      /**< a known frame the board does not consume (its own telemetry) */
+#define NODE_EARG (-2)      /**< NULL node or data with dlc > 0 (nothing counted) */
+#define NODE_EUNKNOWN (-3)  /**< ID not in the DBC */
+#define NODE_EDLC (-4)      /**< DLC differs from the DBC's */
+#define NODE_EE2E (-5)      /**< E2E check rejected the frame */
+#define NODE_EREFUSED (-6)  /**< valid command refused in this mode (counted in cmd_refused) */
+#define NODE_ECONFIG (-7)   /**< node_init: configuration or parameters rejected */
+
+/** Frames queued for sending per cycle: ThrusterCmd + BoardHeartbeat + 5 telemetry ... */
+#define NODE_TXQ_CYCLE 8u
+/** ... and ParamValue replies waiting (a request beyond this gets no reply; tx_overflow). */
+#define NODE_TXQ_REPLY 16u
+
+typedef struct {
+    uint32_t id;     /**< 11-bit identifier */
+    uint8_t dlc;     /**< 0..8 */
+    uint8_t data[8];
+} node_frame;
+
+typedef struct {
+    float rate_hz;            /**< control rate, Hz (lockstep: t = TickCounter / rate_hz); 1..1000 */
+    float host_timeout_s;     /**< HostHeartbeat older than this -> HOST_HEARTBEAT_TIMEOUT (0.1) */
+    float sensor_timeout_s;   /**< IMU (accel and gyro) older than this -> SENSOR_TIMEOUT (0.1) */
+    float motor_timeout_s;    /**< any MotorStatusN older than this -> MOTOR_SILENT (0.1) */
+    uint32_t heartbeat_decim; /**< BoardHeartbeat on cycles with index % decim == 0 (20 = 10 Hz);
+                                   0 = never */
+    uint32_t telemetry_decim; /**< Nav* and Ctrl* frames likewise (4 = 50 Hz); 0 = never */
+    uint8_t stream_max_delta; /**< E2E max counter step of streams, 1..14 (2) */
+    bool require_motors;      /**< motor-driver checks (arming, fault, silence) on (true) */
+} node_config;
+
+/** Counters; all saturate at UINT32_MAX. */
+typedef struct {
+    uint32_t rx_frames;      /**< frames pushed into node_ingest() */
+    uint32_t rx_used;        /**< accepted and used */
+    uint32_t rx_ignored;     /**< known IDs the board does not consume */
+    uint32_t rx_unknown_id;
+    uint32_t rx_bad_dlc;
+    uint32_t rx_e2e_errors;  /**< E2E rejections (all kinds) */
+    uint32_t rx_dropped;     /**< unknown ID + bad DLC + E2E rejections */
+    uint32_t rx_invalid;     /**< sensor frames with Valid = 0 (accepted, not fed) */
+    uint32_t nonfinite;      /**< non-finite samples pushed by the port (node_push_*) */
+    uint32_t cmd_refused;    /**< valid commands refused (arm not ready, wrong mode, ...) */
+    uint32_t tx_frames;      /**< frames handed out by node_drain() */
+    uint32_t tx_overflow;    /**< frames not queued because a TX queue was full */
+    uint32_t cycles;
+    uint32_t failsafes;      /**< entries into FAILSAFE */
+} node_diag;
+
+/** Health summary, as reported in BoardHeartbeat. */
+typedef struct {
+    bool nav_ready;  /**< InsOk: INS aligned (app READY or TRACKING) and healthy */
+    bool sensors_ok; /**< SensorsOk: IMU accel and gyro fresh */
+    bool host_ok;    /**< HostOk: HostHeartbeat fresh */
+    bool motors_ok;  /**< MotorsOk: all four drivers fresh with FaultFlags 0 (or not required) */
+    bool params_ok;  /**< ParamsOk: the app runs on validated parameters */
+} node_health;
+
+/* One receiver per consumed E2E message (order private to node.c). */
+#define NODE_N_RX 17u
+
+typedef struct {
+    node_config cfg;
+    app_params params; /**< the parameters the app runs on (app.auto_start forced to 0) */
+    app_t app;
+    app_output out;    /**< the last cycle's app output */
+    node_mode mode;
+    node_cause cause;
+    bool params_ok;
+    e2e_rx rx[NODE_N_RX];
+    e2e_tx tx_cmd;     /**< ThrusterCmd sender */
+    /* freshness, on the port's clock */
+    float t_now;
+    float t_host, t_imu;
+    bool have_host, have_imu;
+    bool host_was_ok;
+    float t_motor[4];
+    bool have_motor[4];
+    uint8_t motor_faults[4];
+    uint8_t motor_fault_seen; /**< bit i: driver i+1 reported a fault since the last cycle */
+    /* IMU halves waiting for each other */
+    float acc_mps2[3], gyro_rps[3];
+    bool acc_pending, gyro_pending;
+    /* pending failsafe from the receive path, applied by the next cycle (and at once) */
+    node_cause pending_cause;
+    /* trajectory bookkeeping */
+    float track_end_s; /**< TrajStart.Duration: switch to HOLD at this time; < 0: never */
+    uint32_t cycle_index;
+    uint8_t hb_sequence;
+    /* TX queues */
+    node_frame txq_cycle[NODE_TXQ_CYCLE];
+    uint8_t txq_cycle_len, txq_cycle_pos;
+    node_frame txq_reply[NODE_TXQ_REPLY];
+    uint8_t txq_reply_len, txq_reply_pos;
+    node_diag diag;
+} node_t;
+
+/** Defaults: 200 Hz, 100 ms time-outs, heartbeat every 20 cycles, telemetry every 4,
+ *  stream_max_delta 2, motors required. NULL: nothing. */
+void node_config_default(node_config *cfg);
+
+/**
+ * Sets up the node DISARMED with the app initialised from p (copied; app.auto_start forced to
+ * 0) and controller kind. cfg NULL = defaults.
+ * @return NODE_OK, NODE_EARG (NULL n or p), NODE_ECONFIG (cfg out of range, or app_init refused
+ *         p: the node then stays DISARMED sending 0 V, ParamsOk = 0).
+ */
+int node_init(node_t *n, const app_params *p, ctrl_kind kind, const node_config *cfg);
+
+/**
+ * One received frame at the port's time t_s (s, the clock of node_cycle; in lockstep the time
+ * of the tick the frame belongs to). data holds dlc bytes (may be NULL when dlc is 0).
+ * Sensor frames go to the app, MotorStatus to the motor checks, commands act at once (an ARM
+ * while not ready, a mode request in the wrong mode, ... are refused), ParamSet/ParamGet queue
+ * a ParamValue reply. O(1) except ParamSet/ParamGet (O(number of parameters)).
+ * @return NODE_OK, NODE_IGNORED, or a negative NODE_E* code (frame dropped).
+ */
+int node_ingest(node_t *n, uint32_t id, const uint8_t *data, uint8_t dlc, float t_s);
+
+/**
+ * Sensor samples from a board-local source (or the CAN path, which ends here). A non-finite
+ * value is counted and dropped; while ARMED/TRACKING/HOLD it is a NON_FINITE failsafe.
+ */
+void node_push_imu(node_t *n, const float gyro_rps[3], const float accel_mps2[3], float t_s);
+void node_push_dvl(node_t *n, const float v_body_mps[3], bool valid, float t_s);
+void node_push_depth(node_t *n, float depth_m, float t_s);
+void node_push_heading(node_t *n, float psi_rad, float t_s);
+
+/**
+ * One control cycle at t_s: failsafe checks, app_cycle(), mode logic, then queues ThrusterCmd
+ * and the telemetry due at this cycle's index (which then increments). Replaces the frames of
+ * the previous cycle that were not drained (counted in tx_overflow).
+ */
+void node_cycle(node_t *n, float t_s);
+
+/** Lockstep: node_cycle() at t = tick / rate_hz with the cycle index set to tick, so the
+ *  decimations follow the host's TickCounter. */
+void node_cycle_tick(node_t *n, uint32_t tick);
+
+/**
+ * Checks a HilTick frame (E2E) and decodes its TickCounter; for a lockstep port, which needs
+ * the tick before it ingests the frames that precede it. Counts like node_ingest().
+ * @return NODE_OK with *tick set, or a negative NODE_E* code.
+ */
+int node_hil_tick(node_t *n, const uint8_t *data, uint8_t dlc, uint32_t *tick);
+
+/**
+ * Next frame to send: this cycle's frames first (ThrusterCmd, BoardHeartbeat, NavPosition,
+ * NavAttitude, NavVelocity, CtrlTrackErr, CtrlSurface), then ParamValue replies in request
+ * order. @return true with *out written, false when both queues are empty (or NULL).
+ */
+bool node_drain(node_t *n, node_frame *out);
+
+/** The E2E-protected ThrusterCmd with Enable = 0 and 0 V (advances the sender's counter); for
+ *  a port's shutdown and fault paths. Also forces the node to DISARMED. */
+void node_safe_frame(node_t *n, node_frame *out);
+
+/* ---- queries ---- */
+
+node_mode node_get_mode(const node_t *n);
+/** Latched cause (NONE until a failsafe since the last arm). */
+node_cause node_get_cause(const node_t *n);
+void node_get_health(const node_t *n, node_health *h);
+/** True when an ARM would be accepted now (DISARMED and every health bit set). */
+bool node_arm_ready(const node_t *n);
+const node_diag *node_get_diag(const node_t *n);
+/** Sum of the rejections of all receivers (BoardHeartbeat.E2eErrors, before saturation). */
+uint32_t node_e2e_errors(const node_t *n);
+/** The voltages of the last cycle's ThrusterCmd (0 unless TRACKING/HOLD), V. */
+void node_get_volts(const node_t *n, float volts[4]);
+
+/* ---- parameter service (also for a port's --set / --list-params) ---- */
+
+/** Name prefix of a table ("hsmc.", ..., "app."), or NULL for t >= NODE_N_TABLES. */
+const char *node_table_prefix(uint32_t table);
+/** Stable name -> (table, index). @return NODE_OK or NODE_EUNKNOWN (no table holds it). */
+int node_param_lookup(const node_t *n, const char *name, uint8_t *table, uint8_t *index);
+/**
+ * (table, index) -> description and current value (any pointer may be NULL).
+ * @return NODE_PARAM_OK, NODE_PARAM_NOT_FOUND or NODE_PARAM_BAD_TABLE.
+ */
+uint32_t node_param_info(const node_t *n, uint32_t table, uint32_t index, const char **name,
+                         const char **unit, float *value, float *min, float *max);
+/**
+ * The write of ParamSet: only while DISARMED, only within range; the app is reconfigured
+ * (app_set_params). app.auto_start accepts only 0 on the board.
+ * @return a NODE_PARAM_* status; *now (if not NULL) receives the value the board now holds.
+ */
+uint32_t node_param_write(node_t *n, uint32_t table, uint32_t index, float value, float *now);
+
+#endif /* ROV_NODE_NODE_H */
