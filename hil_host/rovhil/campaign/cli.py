@@ -74,6 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="per-run time-out in seconds (default 300)")
         q.add_argument("--gains", action="append", type=_kv, default=[], metavar="CTL=FILE",
                        help="gains file for one controller (rov_sil --gains)")
+        q.add_argument("--no-gains", action="store_true",
+                       help="ignore the campaign file's [gains] (nominal gains)")
         q.add_argument("--truth-feedback", action="store_true", default=None,
                        help="rov_sil --truth-feedback for every run")
         q.add_argument("--no-kf", action="store_true", default=None,
@@ -134,6 +136,8 @@ def spec_from_args(a: argparse.Namespace) -> CampaignSpec:
         spec.duration = a.duration
     if a.timeout is not None:
         spec.timeout = a.timeout
+    if a.no_gains:
+        spec.gains = {}
     for ctl, path in a.gains:
         spec.gains[ctl] = path
     if a.truth_feedback:
@@ -142,9 +146,6 @@ def spec_from_args(a: argparse.Namespace) -> CampaignSpec:
         spec.no_kf = True
     if a.rov_sil:
         spec.rov_sil = a.rov_sil
-    if not a.campaign and a.scenario is None and not a.param and a.command == "run" \
-            and a.samples is None:
-        pass  # a plain one-case campaign is allowed
     validate(spec)
     return spec
 
