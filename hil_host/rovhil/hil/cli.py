@@ -1,0 +1,181 @@
+"""``rov-hil``: the HIL host's command line (docs/hil.md)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import can
+
+from rovhil.hil import inject
+from rovhil.hil.board_proc import DEFAULT_BOARD, BoardProcess, BoardProcessError, wait_for_path
+from rovhil.hil.loop import HilError, HilRun, RunConfig
+from rovhil.hil.scenario import CONTROLLERS, ScenarioError, builtin_names, load_scenario
+
+EPILOG = """\
+examples:
+  real rig (board, four motor drivers and the host's adapter on can0 at 1 Mbit/s):
+    sudo ip link set can0 up type can bitrate 1000000
+    rov-hil run --interface socketcan --channel can0 --scenario paper_helix \\
+        --controller hsmc --out runs/helix_hsmc
+
+  rig-less, on any Linux machine (spawns build/native/bin/rov_board on a pty, emulates the
+  motor drivers, lockstep so the run is deterministic):
+    rov-hil run --interface slcan --spawn-board --emulate motors --lockstep \\
+        --scenario paper_helix --controller hsmc --duration 15 --seed 1 --out build/hil/hsmc
+
+  fault injection (repeatable; see docs/hil.md):
+    ... --inject drop=0.1 --inject heartbeat_stop=30 --inject freeze=dvl@40 --inject motor_fail=2@50
+
+  then: rov-plot build/hil/hsmc ; rov-compare build/sil/hsmc build/hil/hsmc
+"""
+
+INJECT_HELP = (
+    "fault to inject, repeatable: drop=P[:TARGET], corrupt_crc=P[:TARGET], delay_ms=N[:TARGET], "
+    "heartbeat_stop=T, freeze=imu|dvl|depth|heading@T, motor_fail=1..4@T; TARGET sensors "
+    "(default), all, or a message name; T in s of log time"
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="rov-hil",
+        description="HIL host: the C plant in real time (or lockstep) against the control "
+        "board over CAN; writes log.csv and metrics.json in the SIL's format.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=EPILOG,
+    )
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scenario on the rig", epilog=EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    r.add_argument("--interface", default="socketcan",
+                   help="python-can interface: socketcan, slcan, virtual, pcan, ... "
+                   "(default socketcan)")
+    r.add_argument("--channel", help="python-can channel (can0, /dev/ttyACM0, "
+                   "socket://127.0.0.1:PORT...); with --spawn-board: the board's pty")
+    r.add_argument("--bitrate", type=int, default=1_000_000, help="bit/s (default 1000000)")
+    r.add_argument("--scenario", default="paper_helix",
+                   help=f"built-in name ({', '.join(builtin_names())}) or an INI file")
+    r.add_argument("--controller", choices=sorted(CONTROLLERS), default="hsmc")
+    r.add_argument("--out", type=Path, required=True, help="output directory")
+    r.add_argument("--lockstep", action="store_true",
+                   help="drive the board with HilTick frames (deterministic; board must run "
+                   "--lockstep)")
+    r.add_argument("--duration", type=float, help="tracking time, s (default: the scenario's)")
+    r.add_argument("--set", action="append", default=[], metavar="section.key=value",
+                   help="override a scenario parameter (plant or firmware), repeatable")
+    r.add_argument("--inject", action="append", default=[], metavar="SPEC", help=INJECT_HELP)
+    r.add_argument("--emulate", action="append", default=[], choices=["motors"],
+                   help="emulate devices on the bus: 'motors' = the four motor drivers")
+    r.add_argument("--spawn-board", action="store_true",
+                   help="start rov_board --slcan pty [--lockstep] and connect to it")
+    r.add_argument("--board-exe", type=Path, default=DEFAULT_BOARD,
+                   help=f"board executable for --spawn-board (default {DEFAULT_BOARD})")
+    r.add_argument("--seed", type=int, default=0, help="plant noise seed (default 0)")
+    r.add_argument("--start", choices=["mode", "traj"], default="mode",
+                   help="start tracking with ModeCmd TRACKING (configured trajectory, default) "
+                   "or TrajStart (helix parameters from the scenario)")
+    r.add_argument("--no-params", action="store_true",
+                   help="do not send the scenario's firmware parameters (board keeps its own)")
+    r.add_argument("--tick-timeout", type=float, default=1.0,
+                   help="lockstep: wait this long for each ThrusterCmd, s (default 1)")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    return ap
+
+
+def _open_bus(interface: str, channel: str | None, bitrate: int) -> can.BusABC:
+    kw: dict[str, Any] = {"interface": interface}
+    if channel is not None:
+        kw["channel"] = channel
+    if interface == "slcan":
+        kw.update(bitrate=bitrate, sleep_after_open=0)
+    elif interface != "virtual":
+        kw["bitrate"] = bitrate
+    return can.Bus(**kw)
+
+
+def cmd_run(a: argparse.Namespace) -> int:
+    try:
+        sets = list(a.set)
+        if a.duration is not None:
+            sets.append(f"sil.duration_s={a.duration}")
+        sc = load_scenario(a.scenario, sets)
+        faults = inject.parse(a.inject)
+    except (ScenarioError, inject.InjectError, ValueError) as exc:
+        print(f"rov-hil: {exc}", file=sys.stderr)
+        return 2
+    emulate = "motors" in a.emulate
+    if not emulate and any(f.kind == "motor_fail" for f in faults.timed):
+        print("rov-hil: motor_fail needs --emulate motors", file=sys.stderr)
+        return 2
+    a.out.mkdir(parents=True, exist_ok=True)
+
+    stop = {"n": 0}
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop["n"] += 1
+        if stop["n"] == 1:
+            print(f"\nrov-hil: {signal.Signals(signum).name}: stopping (disarm, close logs); "
+                  "again to abort", file=sys.stderr)
+        else:
+            raise KeyboardInterrupt
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    board: BoardProcess | None = None
+    bus: can.BusABC | None = None
+    channel = a.channel
+    extra: dict[str, Any] = {"interface": a.interface}
+    try:
+        if a.spawn_board:
+            args = ["--controller", a.controller]
+            if a.lockstep:
+                args.insert(0, "--lockstep")
+            if not a.no_params:
+                for k, v in sc.firmware.items():
+                    args += ["--set", f"{k}={v:.9g}"]
+            board = BoardProcess(a.board_exe, args, log_path=a.out / "board.log")
+            channel = board.start()
+            wait_for_path(channel)
+            extra["board_cmdline"] = " ".join(board.cmdline)
+        extra["channel"] = channel
+        bus = _open_bus(a.interface, channel, a.bitrate)
+        cfg = RunConfig(
+            scenario=sc, controller=a.controller, out_dir=a.out, lockstep=a.lockstep,
+            seed=a.seed, emulate_motors=emulate, faults=faults,
+            send_params=not (a.no_params or a.spawn_board), start=a.start,
+            tick_timeout_s=a.tick_timeout, quiet=a.quiet, extra_metrics=extra,
+        )
+        run = HilRun(cfg, bus, stop_requested=lambda: stop["n"] > 0)
+        m = run.run()
+    except (HilError, BoardProcessError, ScenarioError, can.CanError, OSError) as exc:
+        print(f"rov-hil: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        if bus is not None:
+            bus.shutdown()
+        if board is not None:
+            rc = board.stop()
+            if rc not in (0, None, -signal.SIGTERM):
+                print(f"rov-hil: rov_board exited with {rc} (see {a.out}/board.log)",
+                      file=sys.stderr)
+        for s, h in old.items():
+            signal.signal(s, h)
+    print(f"rov-hil: {m['log_rows']} rows in {a.out}/log.csv, board {m['board_final_mode']}, "
+          f"iae_x {m.get('iae_x')}, bus load {m['bus_load']:.1%}, "
+          f"dropped {m['inject_dropped']}, wall {m['wall_s']:.1f} s"
+          + (" (interrupted)" if m["interrupted"] else ""), file=sys.stderr)
+    return 130 if m["interrupted"] else 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    a = build_parser().parse_args(argv)
+    if a.command == "run":
+        return cmd_run(a)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

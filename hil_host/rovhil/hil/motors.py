@@ -1,0 +1,165 @@
+"""Emulated motor drivers: what four real drivers do on the bus, for rig-less runs.
+
+Each driver consumes ThrusterCmd (E2E-checked: a bad or missing command means 0 V), applies the
+plant's thruster model (docs/architecture.md: +-10 V saturation, dead zone [-4, 4.7] V, first
+order speed ``T w' + w = Km ve`` with T = 0.25 s, Km = 0.964; speed in V_tach) and reports
+MotorStatusN (Speed, AppliedVoltage, FaultFlags, ErrorCount, E2E). The model constants are
+read from the plant, so ``--set thruster.tau_s=...`` changes the drivers too.
+
+The speed ODE is integrated exactly over each step (it is linear with the voltage held), so
+1 kHz steps give the continuous solution at the step ends; :meth:`MotorModel.step` returns the
+mean speed over the step, which is what the plant should see during it (step_speeds holds the
+speed constant over one RK4 step).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import can
+
+from rovhil import protocol
+from rovhil.plant import Plant
+
+#: MotorStatus.FaultFlags bits (docs/protocol.md).
+FAULT_OVERCURRENT = 1 << 0
+FAULT_CMD_TIMEOUT = 1 << 4
+FAULT_CMD_E2E = 1 << 5
+
+
+@dataclass
+class ThrusterModel:
+    km: float = 0.964
+    tau_s: float = 0.25
+    dz_pos_v: float = 4.7
+    dz_neg_v: float = -4.0
+    vmax: float = 10.0
+
+    @classmethod
+    def from_plant(cls, plant: Plant) -> "ThrusterModel":
+        return cls(
+            km=plant.get("thruster.km"), tau_s=plant.get("thruster.tau_s"),
+            dz_pos_v=plant.get("thruster.deadzone_pos_v"),
+            dz_neg_v=plant.get("thruster.deadzone_neg_v"), vmax=plant.get("thruster.vmax"),
+        )
+
+    def effective_volts(self, va: float) -> float:
+        """Saturation, then the asymmetric dead zone (same order as rovplant_step_volts)."""
+        if not math.isfinite(va):
+            return 0.0
+        va = min(max(va, -self.vmax), self.vmax)
+        if va > self.dz_pos_v:
+            return va - self.dz_pos_v
+        if va < self.dz_neg_v:
+            return va - self.dz_neg_v
+        return 0.0
+
+
+@dataclass
+class MotorModel:
+    """One motor's speed state."""
+
+    model: ThrusterModel = field(default_factory=ThrusterModel)
+    speed: float = 0.0  # V_tach
+    applied_v: float = 0.0  # armature voltage after saturation (what the driver outputs)
+
+    def step(self, volts: float, dt_s: float) -> float:
+        """Advances dt_s with ``volts`` held; returns the mean speed over the step."""
+        m = self.model
+        self.applied_v = 0.0 if not math.isfinite(volts) else min(max(volts, -m.vmax), m.vmax)
+        target = m.km * m.effective_volts(volts)
+        a = math.exp(-dt_s / m.tau_s)
+        w0 = self.speed
+        self.speed = target + (w0 - target) * a
+        # Mean of target + (w0 - target) exp(-t/T) over [0, dt].
+        return target + (w0 - target) * (m.tau_s / dt_s) * (1.0 - a)
+
+
+class EmulatedDriver:
+    """Motor driver ``index`` (1..4): ThrusterCmd in, MotorStatus<index> out."""
+
+    def __init__(self, index: int, model: ThrusterModel, cmd_timeout_s: float = 0.05) -> None:
+        if not 1 <= index <= 4:
+            raise ValueError("motor index is 1..4")
+        self.index = index
+        self.motor = MotorModel(model)
+        self.rx = protocol.E2EReceiver("ThrusterCmd")
+        self.tx = protocol.E2ESender(f"MotorStatus{index}")
+        self.status_msg = protocol.message(f"MotorStatus{index}")
+        self.cmd_timeout_s = cmd_timeout_s
+        self.volts = 0.0
+        self.enabled = False
+        self.last_cmd_t: float | None = None
+        self.fault_flags = 0  # latched injected faults (motor_fail)
+        self.flags = 0  # current flags (injected | timeout | e2e)
+        self.error_count = 0
+        self.failed = False
+
+    def on_thruster_cmd(self, data: bytes, t_s: float) -> None:
+        """A ThrusterCmd frame seen on the bus at host time t_s."""
+        st = self.rx.check(data)
+        if not st.accepted:
+            self.error_count = min(self.error_count + 1, 255)
+            self.flags |= FAULT_CMD_E2E
+            self.volts, self.enabled = 0.0, False
+            return
+        self.flags &= ~FAULT_CMD_E2E
+        sig = protocol.decode("ThrusterCmd", data)
+        self.enabled = bool(sig["Enable"])
+        self.volts = float(sig[f"T{self.index}_Voltage"]) if self.enabled else 0.0
+        self.last_cmd_t = t_s
+
+    def fail(self, flags: int = FAULT_OVERCURRENT) -> None:
+        """Injected driver failure: the bridge opens (0 V) and the fault is reported."""
+        self.failed = True
+        self.fault_flags |= flags
+
+    def step(self, dt_s: float, t_s: float) -> float:
+        """Integrates one step at host time t_s; returns the mean speed over it."""
+        timed_out = self.last_cmd_t is None or (t_s - self.last_cmd_t) > self.cmd_timeout_s
+        if timed_out and self.last_cmd_t is not None:
+            self.flags |= FAULT_CMD_TIMEOUT
+        else:
+            self.flags &= ~FAULT_CMD_TIMEOUT
+        v = 0.0 if (timed_out or self.failed or not self.enabled) else self.volts
+        return self.motor.step(v, dt_s)
+
+    def status_frame(self) -> can.Message:
+        flags = self.flags | self.fault_flags
+        m = self.motor
+        data = self.tx.protect({
+            "Index": self.index,
+            "Speed": min(max(m.speed, -32.768), 32.767),
+            "AppliedVoltage": m.applied_v if not self.failed else 0.0,
+            "FaultFlags": flags & 0xFF,
+            "ErrorCount": self.error_count,
+            "Enabled": int(self.enabled and not self.failed),
+        })
+        return can.Message(arbitration_id=self.status_msg.frame_id, data=data,
+                           is_extended_id=False)
+
+
+class MotorBank:
+    """The four emulated drivers."""
+
+    def __init__(self, model: ThrusterModel) -> None:
+        self.drivers = [EmulatedDriver(i, model) for i in range(1, 5)]
+        self.thruster_cmd_id = protocol.message("ThrusterCmd").frame_id
+
+    def on_frame(self, msg: can.Message, t_s: float) -> bool:
+        if msg.arbitration_id != self.thruster_cmd_id:
+            return False
+        for d in self.drivers:
+            d.on_thruster_cmd(bytes(msg.data), t_s)
+        return True
+
+    def step(self, dt_s: float, t_s: float) -> list[float]:
+        return [d.step(dt_s, t_s) for d in self.drivers]
+
+    @property
+    def speeds(self) -> list[float]:
+        return [d.motor.speed for d in self.drivers]
+
+    def status_frames(self) -> list[can.Message]:
+        return [d.status_frame() for d in self.drivers]
