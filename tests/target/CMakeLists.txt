@@ -10,9 +10,16 @@
 # "port" is this directory's own tests of the port's portable parts.
 set(ROV_TARGET_TEST_GROUPS "math:rov_math;param:rov_param;port:rov_port_portable" CACHE STRING
     "On-target test groups, <group>:<library>")
+# Host-only test files (they read a corpus directory through <dirent.h>, which newlib lacks).
+set(ROV_TARGET_TEST_EXCLUDE "test_fuzz_regressions" CACHE STRING
+    "Test file names (without .c) never built for the target")
 option(ROV_TARGET_DELIBERATE_FAIL
        "Register the deliberately failing tests (prove failures exit non-zero)" OFF)
 set(ROV_QEMU_TIMEOUT 120 CACHE STRING "Seconds before a QEMU test run is killed")
+
+# libm last on every link line: the core libraries use it but (cross-compiled) do not name it,
+# and CMake puts their transitive entries after this directory's own.
+set(CMAKE_C_STANDARD_LIBRARIES "${CMAKE_C_STANDARD_LIBRARIES} -lm")
 
 set(_tt ${CMAKE_CURRENT_SOURCE_DIR})
 set(_port ${ROV_STM32_PORT_DIR})
@@ -80,7 +87,10 @@ foreach(g ${ROV_TARGET_TEST_GROUPS})
     file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/c/${group}/test_*.c)
   endif()
   foreach(t ${tests})
-    rov_target_test(${group} ${lib} ${t})
+    get_filename_component(n ${t} NAME_WE)
+    if(NOT n IN_LIST ROV_TARGET_TEST_EXCLUDE)
+      rov_target_test(${group} ${lib} ${t})
+    endif()
   endforeach()
 endforeach()
 

@@ -85,8 +85,6 @@ def main() -> int:
         deadline = time.monotonic() + 5.0
         while b"V1013\r" not in rx and time.monotonic() < deadline:
             read_some()
-        if not rx.startswith(b"\r\rV1013\r\r"):
-            failures.append(f"replies to C/S8/V/O: {rx[:12]!r}")
         sock.sendall(b"t1232AABB\r")   # a frame from the host: no reply expected
         sock.sendall(b"tZZZ\r")        # garbage: BEL
         deadline = time.monotonic() + args.timeout
@@ -117,15 +115,18 @@ def main() -> int:
             qemu.kill()
     out = qemu.stdout.read().decode(errors="replace") if qemu.stdout else ""
 
-    lines = rx.split(b"\r")
-    frames = []
+    # Frames and replies interleave (the link may start open); split them, in order.
+    tokens = [t.replace(b"\a", b"").decode(errors="replace") for t in rx.split(b"\r")]
     bel = rx.count(b"\a")
-    for ln in lines:
-        ln = ln.replace(b"\a", b"").decode(errors="replace")
-        if ln.startswith("t"):
-            frames.append(ln)
+    frames = [t for t in tokens if t.startswith("t")]
+    replies = [t for t in tokens if not t.startswith("t")]
+    if replies[:4] != ["", "", "V1013", ""]:
+        failures.append(f"replies to C/S8/V/O: {replies[:4]}")
+    # Frames the stub made while the host had the channel closed (between its C and O) are
+    # dropped but still used an E2E counter value: check continuity after the O only.
+    open_at = tokens.index("V1013") + 1 if "V1013" in tokens else 0
     counters = []
-    for f in frames:
+    for i, f in ((i, t) for i, t in enumerate(tokens) if t.startswith("t")):
         fid, dlc = int(f[1:4], 16), int(f[4])
         data = bytes.fromhex(f[5:5 + 2 * dlc])
         if fid != THRUSTER_CMD_ID or dlc != 8:
@@ -135,7 +136,8 @@ def main() -> int:
             failures.append(f"bad E2E CRC in {f}")
         if (data[1] >> 4) & 1 or any(data[2:]):
             failures.append(f"thrusters not disabled / not 0 V in {f}")
-        counters.append(data[1] & 0xF)
+        if i > open_at:
+            counters.append(data[1] & 0xF)
     for a, b in zip(counters, counters[1:]):
         if b != (a + 1) % 15:
             failures.append(f"E2E counter {a} -> {b}")
