@@ -2,7 +2,7 @@
 # Instruction counts on the emulated Cortex-M4F (QEMU netduinoplus2, -icount shift=0) and the
 # firmware footprint, as "key value" lines on stdout (progress on stderr), the format
 # tools/bench.sh gathers into build/bench/results.json:
-#   m4_<name>_instr N   one per line of tools/target/bench/bench_list.h
+#   m4_<name>_instr N   one per line of tools/target/bench/bench_list.inc
 #   flash_bytes N       rov_fw.elf (build/cortex-m4f): .text + .data
 #   ram_bytes N         static RAM: .data + .bss + .noinit (the stack reservation not counted)
 #   stack_bytes N       worst-case stack from build/cortex-m4f/stack_report.txt

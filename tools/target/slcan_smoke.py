@@ -76,11 +76,13 @@ def main() -> int:
                 pass
 
         deadline = time.monotonic() + 10.0
-        while b"#ROV_FW ready\r" not in rx and time.monotonic() < deadline:
+        while (b"#ROV_FW ready" not in rx or b"\r" not in rx.partition(b"#ROV_FW ready")[2]) \
+                and time.monotonic() < deadline:
             read_some()
-        if b"#ROV_FW ready\r" not in rx:
+        if b"#ROV_FW ready" not in rx:
             failures.append("no ready banner")
-        rx = rx.split(b"#ROV_FW ready\r", 1)[-1]
+        banner, _, rx = rx.partition(b"#ROV_FW ready")[2].partition(b"\r")
+        print(f"slcan_smoke: banner: #ROV_FW ready{banner.decode(errors='replace')}")
         sock.sendall(b"C\rS8\rV\rO\r")
         deadline = time.monotonic() + 5.0
         while b"V1013\r" not in rx and time.monotonic() < deadline:

@@ -10,6 +10,7 @@
  *   ROV_FAULT_AT_TICK   write to a reserved address at that tick: the BusFault path must send
  *                       the zero command through the safe hook and exit with 0x43.
  */
+#include <stddef.h>
 #include <stdint.h>
 
 #include "board.h"
@@ -26,9 +27,44 @@
 
 int main(void);
 
-/* Starts with a character no SLCAN reader takes for a frame (python-can reads T t R r x d D b B
- * as frames): hosts may wait for it, adapters ignore it. */
-static const char k_banner[] = "\r#ROV_FW ready\r";
+/* The ready banner starts with a character no SLCAN reader takes for a frame (python-can reads
+ * T t R r x d D b B as frames): hosts may wait for it, adapters ignore it. It carries the clock
+ * flags, the reset cause and the previous boot's fault (kind and PC), all in hex:
+ * "#ROV_FW ready clk=XX rst=XX fault=K@XXXXXXXX\r". */
+static size_t put_hex(char *out, uint32_t v, unsigned digits)
+{
+    static const char k_hex[] = "0123456789ABCDEF";
+    for (unsigned i = 0; i < digits; ++i) {
+        out[i] = k_hex[(v >> (4u * (digits - 1u - i))) & 0xFu];
+    }
+    return digits;
+}
+
+static size_t put_str(char *out, const char *s)
+{
+    size_t n = 0;
+    while (s[n] != '\0') {
+        out[n] = s[n];
+        ++n;
+    }
+    return n;
+}
+
+static void send_banner(void)
+{
+    char b[64];
+    size_t n = put_str(b, "\r#ROV_FW ready clk=");
+    n += put_hex(&b[n], board_clock()->flags, 2u);
+    n += put_str(&b[n], " rst=");
+    n += put_hex(&b[n], board_reset_cause(), 2u);
+    n += put_str(&b[n], " fault=");
+    const board_fault_record *f = board_last_fault();
+    n += put_hex(&b[n], (f != NULL) ? f->kind : 0u, 1u);
+    b[n++] = '@';
+    n += put_hex(&b[n], (f != NULL) ? f->pc : 0u, 8u);
+    b[n++] = '\r';
+    board_uart_write(b, n);
+}
 
 int main(void)
 {
@@ -43,7 +79,7 @@ int main(void)
     (void)init_rc; /* checked by the smoke run; the real loop runs regardless */
     board_set_safe_hook(port_app_safe_outputs);
     (void)port_app_init();
-    board_uart_write(k_banner, sizeof k_banner - 1u);
+    send_banner();
     (void)board_watchdog_start(ROV_WATCHDOG_MS);
     if (board_sched_start(port_app_rate_hz()) != BOARD_OK) {
         board_reset(0x21);

@@ -1,5 +1,5 @@
 # Instruction-count benchmark image for QEMU (-icount shift=0), built in the cortex-m4f-tests
-# tree; run by tools/target/bench_m4.sh. Add a module's library here when bench_list.h uses it.
+# tree; run by tools/target/bench_m4.sh. Add a module's library here when bench_list.inc uses it.
 set(ROV_BENCH_LIBS rov_math)
 foreach(m nav control app)
   if(TARGET rov_${m})

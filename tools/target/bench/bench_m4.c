@@ -9,7 +9,7 @@
  * repetitions; the empty-loop overhead is subtracted. The timed functions are called through
  * noipa wrappers so the compiler cannot move work across the SysTick reads.
  *
- * Output through semihosting, one "m4_<name>_instr N" line per benchmark (see bench_list.h).
+ * Output through semihosting, one "m4_<name>_instr N" line per benchmark (see bench_list.inc).
  */
 #include <math.h>
 #include <stdint.h>
@@ -107,7 +107,7 @@ static uint32_t time_reps(bench_fn fn)
 #define BENCH_SETUP(name, setup, call)                                                         \
     __attribute__((noipa)) static void bench_##name(void) { call; }                            \
     static void setup_##name(void) { setup; }
-#include "bench_list.h"
+#include "bench_list.inc"
 #undef BENCH
 #undef BENCH_SETUP
 
@@ -120,7 +120,7 @@ typedef struct {
 #define BENCH(name, call) {#name, setup_##name, bench_##name},
 #define BENCH_SETUP(name, setup, call) {#name, setup_##name, bench_##name},
 static const bench_case k_cases[] = {
-#include "bench_list.h"
+#include "bench_list.inc"
 };
 #undef BENCH
 #undef BENCH_SETUP
