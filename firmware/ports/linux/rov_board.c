@@ -1,0 +1,426 @@
+/*
+ * rov_board: the board application (core/node + core/app) as a Linux process on a CAN bus:
+ * SocketCAN, or SLCAN (the Lawicel protocol of USB-CAN adapters) over a pty it creates, a
+ * serial device or a TCP server. Lockstep (one control cycle per HilTick) or real time (own
+ * 200 Hz monotonic schedule). The contract with the HIL host: docs/protocol.md, "Board
+ * behaviour".
+ *
+ * This file is the port: it owns the one node instance and all I/O.
+ */
+#include <errno.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "linux_io.h"
+#include "node/node.h"
+#include "proto/can_codec.h"
+
+#define PENDING_MAX 64
+
+typedef struct {
+    lio_frame f;
+} pending_frame;
+
+typedef struct {
+    lio_t io;
+    bool lockstep;
+    bool quiet;
+    float rate_hz;
+    /* lockstep: frames received since the last tick, ingested with the next tick's time */
+    pending_frame pending[PENDING_MAX];
+    int n_pending;
+    float t_last_tick;
+    uint32_t pending_overflow;
+    uint32_t ticks;
+    /* real time */
+    struct timespec t0;
+    node_mode last_mode;
+    node_cause last_cause;
+} board_t;
+
+/* The port's single instances (allowed in a port: STYLE.md convention 3). */
+static node_t s_node;
+static board_t s_board;
+static volatile sig_atomic_t s_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    s_stop = 1;
+}
+
+static const char *mode_name(node_mode m)
+{
+    switch (m) {
+    case NODE_MODE_DISARMED: return "DISARMED";
+    case NODE_MODE_ARMED: return "ARMED";
+    case NODE_MODE_TRACKING: return "TRACKING";
+    case NODE_MODE_HOLD: return "HOLD";
+    case NODE_MODE_FAILSAFE: return "FAILSAFE";
+    default: return "?";
+    }
+}
+
+static const char *cause_name(node_cause c)
+{
+    static const char *const k[] = {"NONE",        "HOST_HEARTBEAT_TIMEOUT", "SENSOR_TIMEOUT",
+                                    "INS_UNHEALTHY", "MOTOR_FAULT",        "MOTOR_SILENT",
+                                    "NON_FINITE",  "DISARM_IN_MOTION",     "INTERNAL"};
+    return ((unsigned)c < sizeof k / sizeof k[0]) ? k[c] : "?";
+}
+
+static double mono_s(const board_t *b)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)(ts.tv_sec - b->t0.tv_sec) + 1e-9 * (double)(ts.tv_nsec - b->t0.tv_nsec);
+}
+
+static void report_mode(board_t *b)
+{
+    const node_mode m = node_get_mode(&s_node);
+    const node_cause c = node_get_cause(&s_node);
+    if (m != b->last_mode || c != b->last_cause) {
+        if (!b->quiet) {
+            fprintf(stderr, "rov_board: mode %s cause %s\n", mode_name(m), cause_name(c));
+        }
+        b->last_mode = m;
+        b->last_cause = c;
+    }
+}
+
+static void drain(board_t *b)
+{
+    node_frame f;
+    while (node_drain(&s_node, &f)) {
+        (void)lio_send(&b->io, f.id, f.data, f.dlc);
+    }
+}
+
+/* Extended and remote frames are none of the DBC's: bit 29 makes the node count them as
+ * unknown IDs (an 11-bit ID never has it). */
+static uint32_t node_id(const lio_frame *f)
+{
+    return (f->extended || f->rtr) ? (f->id | 0x20000000u) : f->id;
+}
+
+static void on_frame(void *user, const lio_frame *f)
+{
+    board_t *b = user;
+    if (!b->lockstep) {
+        (void)node_ingest(&s_node, node_id(f), f->data, f->dlc, (float)mono_s(b));
+        report_mode(b);
+        drain(b); /* ParamValue replies go out at once in real time */
+        return;
+    }
+    if (f->id == ROV_CAN_HIL_TICK_FRAME_ID && !f->extended && !f->rtr) {
+        uint32_t tick = 0;
+        if (node_hil_tick(&s_node, f->data, f->dlc, &tick) != NODE_OK) {
+            return; /* a bad tick runs no cycle; the pending frames wait for the next one */
+        }
+        const float t = (float)tick / b->rate_hz;
+        for (int i = 0; i < b->n_pending; ++i) {
+            const lio_frame *p = &b->pending[i].f;
+            (void)node_ingest(&s_node, node_id(p), p->data, p->dlc, t);
+        }
+        b->n_pending = 0;
+        node_cycle_tick(&s_node, tick);
+        b->t_last_tick = t;
+        ++b->ticks;
+        report_mode(b);
+        drain(b);
+        return;
+    }
+    if (b->n_pending >= PENDING_MAX) {
+        /* More than a tick's worth of frames without a tick: take this one at the last time. */
+        ++b->pending_overflow;
+        (void)node_ingest(&s_node, node_id(f), f->data, f->dlc, b->t_last_tick);
+        report_mode(b);
+        return;
+    }
+    b->pending[b->n_pending++].f = *f;
+}
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: rov_board (--can IFACE | --slcan PATH|pty|tcp:127.0.0.1:PORT) [options]\n"
+            "       rov_board --list-params [--set name=value ...]\n"
+            "\n"
+            "The ROV control board (INS + trajectory + controller + allocation) on a CAN bus.\n"
+            "Protocol and board behaviour: docs/protocol.md (the DBC is\n"
+            "firmware/core/proto/rov_can.dbc).\n"
+            "\n"
+            "transport (one of):\n"
+            "  --can IFACE          SocketCAN raw socket on IFACE (e.g. vcan0)\n"
+            "  --slcan pty          create a pty pair and act as a USB-CAN adapter on it; prints\n"
+            "                       'rov_board: slcan pty /dev/pts/N' on stderr\n"
+            "  --slcan PATH         SLCAN on a serial device or existing pty\n"
+            "  --slcan tcp:127.0.0.1:PORT\n"
+            "                       SLCAN TCP server on PORT (0 = any free port; printed as\n"
+            "                       'rov_board: slcan tcp 127.0.0.1:PORT'); python-can connects\n"
+            "                       with channel='socket://127.0.0.1:PORT'\n"
+            "options:\n"
+            "  --lockstep           one control cycle per HilTick frame, t = TickCounter / rate\n"
+            "                       (default: real time, own monotonic schedule, HilTick ignored)\n"
+            "  --rate HZ            control rate (default 200)\n"
+            "  --controller NAME    hsmc (default), sta or pid\n"
+            "  --set name=value     set a firmware parameter before start (repeatable)\n"
+            "  --no-motors          no motor drivers on the bus: skip the MotorStatus checks\n"
+            "  --slcan-open         SLCAN channel starts open (default: closed until 'O')\n"
+            "  --quiet              no mode-change lines on stderr\n"
+            "  --list-params        print 'table index name value unit min max' and exit\n"
+            "                       (table = ParamSet.Table code, index = ParamSet.Index;\n"
+            "                       units without spaces: 'N*s/m', '-' for none)\n"
+            "  --help               this text\n"
+            "\n"
+            "examples:\n"
+            "  rov_board --slcan pty --lockstep\n"
+            "  rov_board --slcan tcp:127.0.0.1:5600 --controller sta --set hsmc.kd.x=150\n"
+            "  rov_board --can vcan0\n"
+            "  rov_board --list-params | grep '^0 '\n");
+}
+
+static void list_params(const node_t *n)
+{
+    printf("# table index name value unit min max\n");
+    for (uint32_t t = 0; t < NODE_N_TABLES; ++t) {
+        for (uint32_t i = 0; i <= 0xFFu; ++i) {
+            const char *name = NULL;
+            const char *unit = NULL;
+            float v = 0.0f, lo = 0.0f, hi = 0.0f;
+            if (node_param_info(n, t, i, &name, &unit, &v, &lo, &hi) != NODE_PARAM_OK) {
+                break;
+            }
+            /* One token per column: "N s/m" is printed "N*s/m", no unit "-". */
+            char u[48];
+            snprintf(u, sizeof u, "%s", (unit != NULL && unit[0] != '\0') ? unit : "-");
+            for (char *c = u; *c != '\0'; ++c) {
+                if (*c == ' ') {
+                    *c = '*';
+                }
+            }
+            printf("%u %u %s %.9g %s %.9g %.9g\n", (unsigned)t, (unsigned)i, name, (double)v, u,
+                   (double)lo, (double)hi);
+        }
+    }
+}
+
+static int parse_float(const char *s, float *out)
+{
+    char *end = NULL;
+    errno = 0;
+    const double v = strtod(s, &end);
+    if (end == s || *end != '\0' || errno != 0 || !isfinite(v)) {
+        return -1;
+    }
+    *out = (float)v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *can_if = NULL;
+    const char *slcan = NULL;
+    const char *controller = "hsmc";
+    bool list = false;
+    bool no_motors = false;
+    bool start_open = false;
+    board_t *b = &s_board;
+    memset(b, 0, sizeof *b);
+    b->rate_hz = 200.0f;
+    app_params p;
+    app_params_default(&p);
+
+    for (int i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const bool has_val = i + 1 < argc;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return 0;
+        } else if (strcmp(a, "--can") == 0 && has_val) {
+            can_if = argv[++i];
+        } else if (strcmp(a, "--slcan") == 0 && has_val) {
+            slcan = argv[++i];
+        } else if (strcmp(a, "--lockstep") == 0) {
+            b->lockstep = true;
+        } else if (strcmp(a, "--rate") == 0 && has_val) {
+            if (parse_float(argv[++i], &b->rate_hz) != 0 || b->rate_hz < 1.0f ||
+                b->rate_hz > 1000.0f) {
+                fprintf(stderr, "rov_board: --rate wants 1..1000 Hz\n");
+                return 2;
+            }
+        } else if (strcmp(a, "--controller") == 0 && has_val) {
+            controller = argv[++i];
+        } else if (strcmp(a, "--set") == 0 && has_val) {
+            const char *kv = argv[++i];
+            const char *eq = strchr(kv, '=');
+            char name[96];
+            float v = 0.0f;
+            if (eq == NULL || (size_t)(eq - kv) >= sizeof name) {
+                fprintf(stderr, "rov_board: --set wants name=value, got '%s'\n", kv);
+                return 2;
+            }
+            memcpy(name, kv, (size_t)(eq - kv));
+            name[eq - kv] = '\0';
+            if (parse_float(eq + 1, &v) != 0) {
+                fprintf(stderr, "rov_board: --set %s: '%s' is not a number\n", name, eq + 1);
+                return 2;
+            }
+            const int rc = app_param_set(&p, name, v);
+            if (rc != PARAM_OK) {
+                fprintf(stderr, "rov_board: --set %s=%g: %s (see --list-params)\n", name,
+                        (double)v, rc == PARAM_ENOTFOUND ? "no such parameter" : "out of range");
+                return 2;
+            }
+        } else if (strcmp(a, "--no-motors") == 0) {
+            no_motors = true;
+        } else if (strcmp(a, "--slcan-open") == 0) {
+            start_open = true;
+        } else if (strcmp(a, "--quiet") == 0) {
+            b->quiet = true;
+        } else if (strcmp(a, "--list-params") == 0) {
+            list = true;
+        } else {
+            fprintf(stderr, "rov_board: unknown or incomplete argument '%s'\n\n", a);
+            usage(stderr);
+            return 2;
+        }
+    }
+    const int kind = ctrl_kind_from_name(controller);
+    if (kind < 0) {
+        fprintf(stderr, "rov_board: --controller wants hsmc, sta or pid, got '%s'\n", controller);
+        return 2;
+    }
+    node_config cfg;
+    node_config_default(&cfg);
+    cfg.rate_hz = b->rate_hz;
+    cfg.require_motors = !no_motors;
+    if (node_init(&s_node, &p, (ctrl_kind)kind, &cfg) != NODE_OK) {
+        fprintf(stderr, "rov_board: parameters rejected by the application (app_init)\n");
+        return 2;
+    }
+    if (list) {
+        list_params(&s_node);
+        return 0;
+    }
+    if ((can_if == NULL) == (slcan == NULL)) {
+        fprintf(stderr, "rov_board: give exactly one of --can IFACE or --slcan PATH\n\n");
+        usage(stderr);
+        return 2;
+    }
+
+    int rc;
+    if (can_if != NULL) {
+        rc = lio_open_socketcan(&b->io, can_if);
+    } else if (strcmp(slcan, "pty") == 0) {
+        rc = lio_open_pty(&b->io);
+        if (rc == 0) {
+            fprintf(stderr, "rov_board: slcan pty %s\n", b->io.path);
+        }
+    } else if (strncmp(slcan, "tcp:", 4) == 0) {
+        const char *hp = slcan + 4;
+        const char *colon = strrchr(hp, ':');
+        float port = -1.0f;
+        if (colon == NULL || strncmp(hp, "127.0.0.1:", 10) != 0 ||
+            parse_float(colon + 1, &port) != 0 || port < 0.0f || port > 65535.0f) {
+            fprintf(stderr, "rov_board: --slcan tcp:127.0.0.1:PORT expected, got '%s'\n", slcan);
+            return 2;
+        }
+        rc = lio_open_tcp_server(&b->io, (uint16_t)port);
+        if (rc == 0) {
+            fprintf(stderr, "rov_board: slcan tcp %s\n", b->io.path);
+        }
+    } else {
+        rc = lio_open_serial(&b->io, slcan);
+    }
+    if (rc != 0) {
+        return 3;
+    }
+    if (start_open) {
+        lio_set_open(&b->io, true);
+    }
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    (void)sigaction(SIGINT, &sa, NULL);
+    (void)sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    clock_gettime(CLOCK_MONOTONIC, &b->t0);
+    b->last_mode = node_get_mode(&s_node);
+    b->last_cause = node_get_cause(&s_node);
+    fprintf(stderr, "rov_board: ready (%s %s, %s, %.0f Hz, controller %s%s)\n",
+            can_if != NULL ? "can" : "slcan", b->io.path,
+            b->lockstep ? "lockstep" : "real time", (double)b->rate_hz, controller,
+            no_motors ? ", no motor checks" : "");
+
+    const double period = 1.0 / (double)b->rate_hz;
+    double next = period;
+    uint32_t cycle = 0;
+    int exit_code = 0;
+    while (!s_stop) {
+        int timeout_ms = 100;
+        if (!b->lockstep) {
+            const double dt = next - mono_s(b);
+            timeout_ms = dt <= 0.0 ? 0 : (int)(dt * 1000.0) + 1;
+            if (timeout_ms > 1 && dt < 0.002) {
+                timeout_ms = 1;
+            }
+        }
+        struct pollfd pfd = {lio_poll_fd(&b->io), POLLIN, 0};
+        const int pr = poll(&pfd, 1, timeout_ms);
+        if (pr < 0 && errno != EINTR) {
+            perror("rov_board: poll");
+            exit_code = 1;
+            break;
+        }
+        if (pr > 0) {
+            if ((pfd.revents & (POLLERR | POLLNVAL)) != 0 && b->io.kind != LIO_SLCAN_TCP) {
+                fprintf(stderr, "rov_board: transport error\n");
+                exit_code = 1;
+                break;
+            }
+            if (lio_service(&b->io, on_frame, b) != 0) {
+                fprintf(stderr, "rov_board: transport closed: %s\n", strerror(errno));
+                exit_code = 1;
+                break;
+            }
+        }
+        if (!b->lockstep) {
+            const double now = mono_s(b);
+            if (now >= next) {
+                node_cycle(&s_node, (float)next);
+                ++cycle;
+                report_mode(b);
+                drain(b);
+                next += period;
+                if (now - next > 0.1) {
+                    next = now + period; /* fell far behind (suspended): do not burst */
+                }
+            }
+        }
+    }
+    /* Leave the thrusters at 0 V: one disabled zero command before going. */
+    node_frame f;
+    node_safe_frame(&s_node, &f);
+    (void)lio_send(&b->io, f.id, f.data, f.dlc);
+    const node_diag *d = node_get_diag(&s_node);
+    fprintf(stderr,
+            "rov_board: exit (%s): cycles %u ticks %u rx %u used %u dropped %u e2e %u "
+            "refused %u tx %u tx_dropped %u\n",
+            s_stop ? "signal" : "error", (unsigned)d->cycles, (unsigned)b->ticks,
+            (unsigned)d->rx_frames, (unsigned)d->rx_used, (unsigned)d->rx_dropped,
+            (unsigned)d->rx_e2e_errors, (unsigned)d->cmd_refused, (unsigned)b->io.stats.tx_frames,
+            (unsigned)b->io.stats.tx_dropped);
+    (void)cycle;
+    lio_close(&b->io);
+    return exit_code;
+}
