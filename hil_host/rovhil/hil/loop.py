@@ -68,6 +68,8 @@ class RunConfig:
     start: str = "mode"  # "mode": ModeCmd TRACKING; "traj": TrajStart from traj.* params
     tick_timeout_s: float = 1.0
     heartbeat_hz: float = 10.0
+    telemetry_decim: int = 4  # board contract: Nav*, Ctrl* when TickCounter % 4 == 0
+    heartbeat_decim: int = 20  # BoardHeartbeat when TickCounter % 20 == 0
     param_ids: dict[str, tuple[int, int]] | None = None
     progress_every_s: float = 10.0
     quiet: bool = False
@@ -128,6 +130,8 @@ class HilRun:
         self.jitter_ns: list[int] = []
         self.overruns = 0
         self.tick_timeouts = 0
+        self.telemetry_timeouts = 0
+        self._due: set[str] = set()
         self.interrupted = False
         self.final_mode: int | None = None
         self.final_enable: bool | None = None
@@ -222,6 +226,7 @@ class HilRun:
             self._on_heartbeat()
         elif name == "ParamValue":
             self._on_param_value(self.board.param_replies.pop())
+        self._due.discard(name)
 
     def _on_heartbeat(self) -> None:
         hb = self.board.hb
@@ -318,25 +323,33 @@ class HilRun:
             self._pump_params()
             return
         if self.phase == "align":
-            if (hb is not None and hb.mode == MODE_DISARMED and hb.healthy
-                    and hb.controller == CONTROLLERS[self.cfg.controller]):
+            if (hb is not None and hb.t >= self.phase_t and hb.mode == MODE_DISARMED
+                    and hb.healthy and hb.controller == CONTROLLERS[self.cfg.controller]):
+                # ARM and the start request in the same cycle: the board takes commands in
+                # order, so it arms and starts at the same tick (as close as possible to the
+                # SIL, which starts at alignment); if the ARM is refused, so is the start, and
+                # both are retried below.
                 self.send("ArmCmd", {"ArmRequest": 1})
                 self.events.add(self.t, "host", "ARM sent")
-                self.phase, self.phase_t = "arming", self.t
-        elif self.phase == "arming":
-            if hb is not None and hb.mode == MODE_ARMED and hb.t > self.phase_t:
-                if self.cfg.start == "traj":
-                    self.send("TrajStart", self._traj_start_signals())
-                else:
-                    self.send("ModeCmd", {"RequestedMode": 2})
-                self.events.add(self.t, "host", f"start sent ({self.cfg.start})")
+                self._send_start()
                 self.phase, self.phase_t = "starting", self.t
-            elif self.t - self.phase_t > 0.35:
-                self.phase = "align"  # re-check health, re-send ARM
         elif self.phase == "starting":
-            if self.t_track0 is None and self.t - self.phase_t > 0.35:
-                self.phase = "arming"
-                self.phase_t = self.t - 1.0  # any ARMED heartbeat will do
+            if self.t_track0 is None and self.t - self.phase_t > 0.35 and hb is not None:
+                if hb.mode == MODE_ARMED:
+                    self._send_start()
+                    self.phase_t = self.t
+                elif hb.mode == MODE_FAILSAFE:
+                    self.send("ArmCmd", {"ArmRequest": 0})
+                    self.phase, self.phase_t = "align", self.t
+                else:
+                    self.phase, self.phase_t = "align", self.t
+
+    def _send_start(self) -> None:
+        if self.cfg.start == "traj":
+            self.send("TrajStart", self._traj_start_signals())
+        else:
+            self.send("ModeCmd", {"RequestedMode": 2})
+        self.events.add(self.t, "host", f"start sent ({self.cfg.start})")
 
     def heartbeat_due(self) -> bool:
         return self.tick % self.hb_every == 0
@@ -457,6 +470,7 @@ class HilRun:
             self.release_delayed()
             self.send("HilTick", {"TickCounter": self.tick})
             self._await_cycle()
+            self._await_telemetry()
             if self.motors is not None:
                 for f in self.motors.status_frames():
                     self.send_frame(protocol.message(f.arbitration_id).name, f)
@@ -483,6 +497,25 @@ class HilRun:
                     raise HilError("the board stopped answering HilTick (50 timeouts)")
                 return
             self.pump(min(left, 0.05))
+
+    def _await_telemetry(self) -> None:
+        """Lockstep: the board sends the telemetry due right after ThrusterCmd (Nav*, Ctrl*
+        when TickCounter % 4 == 0, BoardHeartbeat when % 20 == 0); waiting for it keeps the run
+        deterministic (the host acts on the heartbeat of tick k before tick k + 1)."""
+        due = set()
+        if self.tick % self.cfg.telemetry_decim == 0:
+            due |= {"NavPosition", "NavAttitude", "NavVelocity", "CtrlTrackErr", "CtrlSurface"}
+        if self.tick % self.cfg.heartbeat_decim == 0:
+            due.add("BoardHeartbeat")
+        if not due:
+            return
+        self._due = due
+        deadline = time.monotonic() + 0.2
+        while self._due and time.monotonic() < deadline:
+            self.pump(0.02)
+        if self._due:
+            self.telemetry_timeouts += 1
+        self._due = set()
 
     def run_realtime(self) -> None:
         period = int(round(self.dt * 1e9))
@@ -617,6 +650,7 @@ class HilRun:
         m["loop_jitter_max_us"] = float(j.max()) if j.size else None
         m["loop_overruns"] = self.overruns
         m["tick_timeouts"] = self.tick_timeouts
+        m["telemetry_timeouts"] = self.telemetry_timeouts
         m.update(self.stats.summary(self.t))
         m["inject"] = self.cfg.faults.specs
         m["inject_dropped"] = self.injector.n_dropped

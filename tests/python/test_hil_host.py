@@ -1,0 +1,315 @@
+"""HIL host (rovhil.hil) against python-can's virtual bus and a fake board (fake_hil_board.py,
+a stand-in for the lockstep contract used only to test the host's loop logic)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import uuid
+from pathlib import Path
+
+import can
+import numpy as np
+import pytest
+
+from rovhil import protocol
+from rovhil.hil import inject
+from rovhil.hil.cli import build_parser
+from rovhil.hil.loop import HilRun, RunConfig
+from rovhil.hil.motors import FAULT_CMD_E2E, FAULT_CMD_TIMEOUT, EmulatedDriver, MotorModel, ThrusterModel
+from rovhil.hil.runlog_writer import RunLogWriter
+from rovhil.hil.scenario import ScenarioError, load_scenario
+from rovhil.runlog import COLUMNS, load_run
+
+from fake_hil_board import FakeBoard
+
+BOARD_SENDS = {"ThrusterCmd", "ParamValue", "BoardHeartbeat", "NavPosition", "NavAttitude",
+               "NavVelocity", "CtrlTrackErr", "CtrlSurface"}
+
+
+# -- motor drivers -------------------------------------------------------------------------------
+def test_motor_speed_reaches_63_percent_at_tau() -> None:
+    m = MotorModel(ThrusterModel())
+    for _ in range(250):
+        m.step(10.0, 1e-3)
+    w_ss = 0.964 * (10.0 - 4.7)
+    assert m.speed == pytest.approx((1.0 - math.exp(-1.0)) * w_ss, rel=1e-9)
+    assert m.speed / w_ss == pytest.approx(0.632, abs=1e-3)
+    for _ in range(5000):
+        m.step(10.0, 1e-3)
+    assert m.speed == pytest.approx(w_ss, rel=1e-6)
+
+
+@pytest.mark.parametrize("volts", [4.7, 4.0, 0.0, -3.99, -4.0])
+def test_motor_dead_zone_gives_no_speed(volts: float) -> None:
+    m = MotorModel(ThrusterModel())
+    for _ in range(2000):
+        m.step(volts, 1e-3)
+    assert abs(m.speed) < 1e-12
+
+
+def test_motor_saturates_at_10_volts_both_ways() -> None:
+    for v, w in ((25.0, 0.964 * 5.3), (-25.0, -0.964 * 6.0)):
+        m = MotorModel(ThrusterModel())
+        for _ in range(5000):
+            m.step(v, 1e-3)
+        assert m.speed == pytest.approx(w, rel=1e-6)
+        assert m.applied_v == pytest.approx(math.copysign(10.0, v))
+
+
+def test_motor_mean_speed_matches_the_exact_integral() -> None:
+    m = MotorModel(ThrusterModel())
+    mean = m.step(8.0, 0.01)
+    # The same interval in 10000 sub-steps: the mean of their end speeds.
+    fine = MotorModel(ThrusterModel())
+    ws = [fine.step(8.0, 1e-6) and fine.speed for _ in range(10000)]
+    assert mean == pytest.approx(float(np.mean(ws)), rel=1e-3)
+    assert m.speed == pytest.approx(fine.speed, rel=1e-9)
+
+
+def _cmd(sender: protocol.E2ESender, volts: float, enable: int = 1) -> bytes:
+    return sender.protect({"Enable": enable, "T1_Voltage": volts, "T2_Voltage": volts,
+                           "T3_Voltage": volts, "T4_Voltage": volts})
+
+
+def test_driver_applies_valid_commands_and_zeroes_bad_ones() -> None:
+    d = EmulatedDriver(2, ThrusterModel())
+    tx = protocol.E2ESender("ThrusterCmd")
+    d.on_thruster_cmd(_cmd(tx, 8.0), 0.0)
+    assert d.volts == pytest.approx(8.0) and d.enabled
+    bad = bytearray(_cmd(tx, 8.0))
+    bad[0] ^= 0xFF
+    d.on_thruster_cmd(bytes(bad), 0.005)
+    assert d.volts == 0.0 and not d.enabled and d.flags & FAULT_CMD_E2E
+    st = protocol.decode("MotorStatus2", d.status_frame().data)
+    assert st["Index"] == 2 and int(st["FaultFlags"]) & FAULT_CMD_E2E
+    # Enable = 0 means 0 V whatever the setpoints.
+    d2 = EmulatedDriver(1, ThrusterModel())
+    d2.on_thruster_cmd(_cmd(protocol.E2ESender("ThrusterCmd"), 9.0, enable=0), 0.0)
+    assert d2.volts == 0.0
+
+
+def test_driver_times_out_to_zero_volts() -> None:
+    d = EmulatedDriver(1, ThrusterModel())  # command timeout 50 ms
+    d.on_thruster_cmd(_cmd(protocol.E2ESender("ThrusterCmd"), 9.0), 0.0)
+    for k in range(50):
+        d.step(1e-3, k * 1e-3)
+    w_peak = d.motor.speed
+    assert w_peak == pytest.approx(0.964 * 4.3 * (1 - math.exp(-0.05 / 0.25)), rel=1e-6)
+    assert not d.flags & FAULT_CMD_TIMEOUT
+    for k in range(50, 2000):
+        d.step(1e-3, k * 1e-3)
+    assert abs(d.motor.speed) < 0.001 * w_peak and d.flags & FAULT_CMD_TIMEOUT
+
+
+def test_status_frames_are_e2e_protected() -> None:
+    d = EmulatedDriver(3, ThrusterModel())
+    rx = protocol.E2EReceiver("MotorStatus3")
+    for _ in range(20):
+        assert rx.check(bytes(d.status_frame().data)).accepted
+
+
+# -- scenario, injection syntax, CLI -------------------------------------------------------------
+def test_scenario_splits_plant_firmware_and_runner_settings() -> None:
+    sc = load_scenario("paper_helix", ["hsmc.kd.x=321", "thruster.tau_s=0.3",
+                                       "sil.duration_s=12"])
+    assert sc.duration_s == 12.0 and sc.z0_m == 2.0 and sc.vehicle == "kaxan"
+    assert sc.plant == {"current.profile": 1.0, "thruster.tau_s": 0.3}
+    assert sc.firmware["hsmc.kd.x"] == 321.0 and sc.firmware["traj.kind"] == 1.0
+    with pytest.raises(ScenarioError, match="unknown parameter"):
+        load_scenario("paper_helix", ["nope.x=1"])
+    with pytest.raises(ScenarioError, match="not a number"):
+        load_scenario("paper_helix", ["hsmc.kd.x=abc"])
+    with pytest.raises(ScenarioError, match="built-in"):
+        load_scenario("no_such_scenario")
+
+
+def test_inject_syntax() -> None:
+    f = inject.parse(["drop=0.1", "corrupt_crc=0.05:all", "delay_ms=20:HilDvl",
+                      "heartbeat_stop=30", "freeze=dvl@40", "motor_fail=2@50"])
+    assert [(x.kind, x.value, x.target) for x in f.frame] == [
+        ("drop", 0.1, "sensors"), ("corrupt_crc", 0.05, "all"), ("delay_ms", 20.0, "HilDvl")]
+    assert [(x.kind, x.t_s, x.arg) for x in f.timed] == [
+        ("heartbeat_stop", 30.0, ""), ("freeze", 40.0, "dvl"), ("motor_fail", 50.0, "2")]
+    for bad in ("drop=2", "drop=0.1:Nope", "freeze=gps@3", "motor_fail=5@1", "explode=1", "x"):
+        with pytest.raises(inject.InjectError):
+            inject.parse([bad])
+
+
+def test_injector_counts_match_the_probability() -> None:
+    fi = inject.FrameInjector(inject.parse(["drop=0.1", "corrupt_crc=0.05"]).frame, seed=7)
+    tx = protocol.E2ESender("HilImuGyro")
+    rx = protocol.E2EReceiver("HilImuGyro", max_delta=14)
+    n, passed, bad_crc = 20000, 0, 0
+    for _ in range(n):
+        out, _ = fi.apply("HilImuGyro", tx.protect({"Valid": 1, "GyroX": 0.1, "GyroY": 0.0,
+                                                   "GyroZ": 0.0}))
+        if out is None:
+            continue
+        passed += 1
+        if rx.check(out) == protocol.E2EStatus.ECRC:
+            bad_crc += 1
+    assert fi.n_dropped == n - passed
+    assert fi.n_dropped == pytest.approx(0.1 * n, rel=0.08)
+    assert bad_crc == fi.n_corrupted == pytest.approx(0.05 * passed, rel=0.12)
+    # Never touched: HilTick; not targeted by default: commands.
+    assert fi.apply("HilTick", b"\0" * 6)[0] is not None
+    assert all(fi.apply("ArmCmd", b"\0\0")[0] is not None for _ in range(200))
+
+
+def test_help_shows_a_real_rig_and_a_rigless_example() -> None:
+    text = build_parser()._subparsers._group_actions[0].choices["run"].format_help()  # type: ignore[union-attr]
+    assert "--interface socketcan --channel can0" in text
+    assert "--spawn-board --emulate motors --lockstep" in text
+
+
+def test_writer_interpolates_telemetry_between_samples(tmp_path: Path) -> None:
+    w = RunLogWriter(tmp_path / "log.csv")
+    for k in range(9):
+        w.add_row({"t": k * 0.005})
+        if k % 4 == 0:
+            t = k * 0.005
+            w.add_telemetry("NavPosition", t, {"x_hat": t, "y_hat": 0.0, "z_hat": 2.0})
+            w.add_telemetry("NavAttitude", t, {"phi_hat": 0.0, "theta_hat": 0.0,
+                                               "psi_hat": math.pi - 0.01 + 0.5 * t})
+            w.add_telemetry("CtrlTrackErr", t, {"e_x": 0.1, "e_y": 0.0, "e_z": 0.0,
+                                                "e_psi": 0.0})
+            w.add_telemetry("CtrlSurface", t, {"sr_x": 0.0, "sr_y": 0.0, "sr_z": 0.0,
+                                               "sr_psi": 0.0})
+    w.close()
+    log = load_run(tmp_path)
+    np.testing.assert_allclose(log["x_hat"], log["t"], atol=1e-12)
+    np.testing.assert_allclose(log["x_d"], log["t"] - 0.1, atol=1e-12)
+    # psi crosses +pi: interpolated the short way round, wrapped.
+    unwrapped = np.unwrap(log["psi_hat"])
+    np.testing.assert_allclose(np.diff(unwrapped), 0.5 * 0.005, atol=1e-9)
+
+
+# -- the loop against the fake board -------------------------------------------------------------
+def _run(tmp_path: Path, name: str, duration: float = 2.0, faults: list[str] | None = None,
+         spy: bool = False, **kw: object) -> tuple[dict, FakeBoard, list[can.Message]]:
+    ch = f"hil-{name}-{uuid.uuid4().hex[:8]}"
+    fb = FakeBoard(ch)
+    fb.start()
+    bus = can.Bus(interface="virtual", channel=ch)
+    spy_bus = can.Bus(interface="virtual", channel=ch) if spy else None
+    sc = load_scenario("paper_helix", [f"sil.duration_s={duration}"])
+    ids = {k: (3, i) for i, k in enumerate(sc.firmware)}
+    cfg = RunConfig(scenario=sc, out_dir=tmp_path / name, lockstep=True, seed=1,
+                    param_ids=ids, faults=inject.parse(faults or []), quiet=True, **kw)  # type: ignore[arg-type]
+    try:
+        m = HilRun(cfg, bus).run()
+    finally:
+        fb.stop()
+        bus.shutdown()
+    frames: list[can.Message] = []
+    if spy_bus is not None:
+        while (msg := spy_bus.recv(0.0)) is not None:
+            frames.append(msg)
+        spy_bus.shutdown()
+    return m, fb, frames
+
+
+def test_lockstep_run_writes_the_sil_outputs(tmp_path: Path) -> None:
+    m, fb, _ = _run(tmp_path, "a")
+    log = load_run(tmp_path / "a")
+    assert set(COLUMNS) <= set(log.columns)
+    assert log.n == 400 and np.all(np.diff(log.t) > 0)
+    np.testing.assert_allclose(np.diff(log.t), 0.005, atol=1e-9)
+    for key in ("iae_x", "iae_psi", "mse_z", "max_err_pos", "nav_rmse_pos", "tv_volts",
+                "hf_power_frac", "reversals_per_10s", "saturation_frac", "nan_outputs", "sim_s",
+                "wall_s", "rt_factor", "controller", "scenario", "seed", "loop_overruns",
+                "loop_jitter_p99_us", "bus_load", "bus_frames_per_s", "e2e_errors"):
+        assert key in m, key
+    saved = json.loads((tmp_path / "a" / "metrics.json").read_text())
+    assert saved["controller"] == "hsmc" and saved["scenario"] == "paper_helix"
+    assert saved["board_final_mode"] == "DISARMED" and saved["board_final_enable"] is False
+    # The fake board pushes 6 V on T1, T2: above the dead zone, so the emulated motors spin up
+    # with the 0.25 s lag and the plant moves forward (step_speeds from the drivers' speeds).
+    w_ss = 0.964 * (6.0 - 4.7)
+    k = int(round(0.25 / 0.005))
+    assert log["speed_1"][k] == pytest.approx((1 - math.exp(-1)) * w_ss, rel=0.02)
+    assert log["u"][-1] > 0.0 and log["x"][-1] > log["x"][0]
+    assert np.all(log["volt_1"] == 6.0) and np.all(np.isnan(log["tau_x"]))
+    assert m["tick_timeouts"] == 0 and m["e2e_errors"] == 0 and fb.e2e_errors == 0
+
+
+def test_lockstep_run_is_deterministic(tmp_path: Path) -> None:
+    _run(tmp_path, "r1", duration=1.0)
+    _run(tmp_path, "r2", duration=1.0)
+    a = (tmp_path / "r1" / "log.csv").read_bytes()
+    assert a == (tmp_path / "r2" / "log.csv").read_bytes() and len(a) > 1000
+
+
+def test_every_host_frame_is_e2e_protected(tmp_path: Path) -> None:
+    _, _, frames = _run(tmp_path, "e2e", duration=1.0, spy=True)
+    db = protocol.load_database()
+    rx: dict[str, protocol.E2EReceiver] = {}
+    seen: set[str] = set()
+    for f in frames:
+        name = db.get_message_by_frame_id(f.arbitration_id).name
+        if name in BOARD_SENDS:
+            continue
+        assert protocol.is_e2e(protocol.message(name)), name
+        r = rx.setdefault(name, protocol.E2EReceiver(name))
+        st = r.check(bytes(f.data))
+        assert st in (protocol.E2EStatus.OK, protocol.E2EStatus.OK_INITIAL), (name, st)
+        seen.add(name)
+    assert {"HilTick", "HilImuAccel", "HilImuGyro", "HilDvl", "HilDepth", "HilHeading",
+            "HostHeartbeat", "ArmCmd", "ModeCmd", "ControllerSel", "ParamSet",
+            "MotorStatus1", "MotorStatus4"} <= seen
+
+
+def test_frame_loss_is_injected_counted_and_logged(tmp_path: Path) -> None:
+    m, fb, frames = _run(tmp_path, "drop", duration=2.0, faults=["drop=0.1"], spy=True)
+    db = protocol.load_database()
+    sensors = [f for f in frames if db.get_message_by_frame_id(f.arbitration_id).name
+               in inject.SENSOR_FRAME_NAMES]
+    assert m["inject_dropped"] > 0
+    total = len(sensors) + m["inject_dropped"]
+    assert m["inject_dropped"] / total == pytest.approx(0.1, abs=0.03)
+    assert set(m["inject_dropped_by_msg"]) <= inject.SENSOR_FRAME_NAMES
+    log = load_run(tmp_path / "drop")
+    assert log["inj_dropped"][-1] <= m["inject_dropped"] and log["inj_dropped"][-1] > 0
+    assert m["log_rows"] == 400 and m["board_final_mode"] == "DISARMED"
+
+
+def test_heartbeat_stop_fails_safe_within_100_ms(tmp_path: Path) -> None:
+    m, fb, _ = _run(tmp_path, "hb", duration=2.0, faults=["heartbeat_stop=1.5"])
+    assert m["hb_stop_to_zero_cmd_s"] <= 0.100 + 1e-9
+    assert m["failsafe_cause"] == "HOST_HEARTBEAT_TIMEOUT"
+    events = list(csv.DictReader((tmp_path / "hb" / "events.csv").open()))
+    kinds = [(e["kind"], e["detail"]) for e in events]
+    assert ("inject", "heartbeat_stop") in kinds
+    assert any(k == "board_mode" and d.startswith("FAILSAFE") for k, d in kinds)
+    log = load_run(tmp_path / "hb")
+    after = log.t > 1.5 + 0.1 + 0.005
+    assert np.all(log["volt_1"][after] == 0.0) and np.all(log["enable"][after] == 0)
+
+
+def test_motor_fail_is_injected_and_the_board_sees_it(tmp_path: Path) -> None:
+    m, fb, _ = _run(tmp_path, "mf", duration=2.0, faults=["motor_fail=2@1.5"])
+    assert m["board_final_mode"] == "DISARMED"
+    events = (tmp_path / "mf" / "events.csv").read_text()
+    assert "motor_fail 2" in events and "FAILSAFE cause=MOTOR_FAULT" in events
+
+
+def test_stop_request_disarms_and_leaves_a_complete_log(tmp_path: Path) -> None:
+    ch = f"hil-stop-{uuid.uuid4().hex[:8]}"
+    fb = FakeBoard(ch)
+    fb.start()
+    bus = can.Bus(interface="virtual", channel=ch)
+    sc = load_scenario("paper_helix", ["sil.duration_s=30"])
+    cfg = RunConfig(scenario=sc, out_dir=tmp_path / "stop", lockstep=True, seed=1,
+                    param_ids={k: (3, i) for i, k in enumerate(sc.firmware)}, quiet=True)
+    run = HilRun(cfg, bus, stop_requested=lambda: run.tracking_rows >= 100)
+    try:
+        m = run.run()
+    finally:
+        fb.stop()
+        bus.shutdown()
+    assert m["interrupted"] and m["log_rows"] == 100
+    assert m["board_final_mode"] == "DISARMED" and fb.mode == 0
+    log = load_run(tmp_path / "stop")
+    assert log.n == 100 and np.all(np.isfinite(log["x_hat"]))
