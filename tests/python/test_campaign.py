@@ -360,7 +360,7 @@ def test_tune_space_objective_and_gains_file(tmp_path: Path, fake_sil: Path) -> 
     assert len(tune.search_space("pid", known, "per-dof")) == 12
     kd = next(d for d in dims["hsmc"] if d.name == "hsmc.kd.trans")
     assert kd.targets == ["hsmc.kd.x", "hsmc.kd.y", "hsmc.kd.z"] and kd.base == [500.0] * 3
-    assert (kd.low, kd.high) == (0.1, 10.0)
+    assert (kd.low, kd.high) == (pytest.approx(1 / 30), 30.0)
     ki = next(d for d in dims["pid"] if d.name == "pid.ki.trans")  # nominal 0: fallback
     assert ki.base[0] == pytest.approx(math.sqrt(0.5 * 2000.0))
     g = tune.gains_of(dims["hsmc"], {d.name: 2.0 for d in dims["hsmc"]})

@@ -16,6 +16,7 @@ from .params import dist_from_string
 from .report import (fig_iae_boxplots, fig_metric_vs_params, fig_worst_cases, render_lambda,
                      render_report, render_summary, worst_runs)
 from .run import DEFAULT_EXE, plan, read_meta, rerun_with_log, run_campaign
+from .runner import binary_identity
 from .spec import CONTROLLERS, CampaignSpec, load_campaign, parse_seeds, validate
 from .store import read_rows
 
@@ -211,6 +212,10 @@ def cmd_report(a: argparse.Namespace) -> int:
         for ctl, row in worst_runs(rows, a.metric).items():
             if not Path(exe).is_file():
                 break
+            if row.get("rov_sil_id") != binary_identity(exe):
+                print(f"rov-campaign: note: {exe} is not the build that ran the campaign "
+                      f"({row.get('rov_sil_id')}): the worst-case re-runs may differ",
+                      file=sys.stderr)
             d = out / "worst" / ctl
             new = rerun_with_log(row, d, exe, truth_feedback=bool(spec.get("truth_feedback")),
                                  no_kf=bool(spec.get("no_kf")))

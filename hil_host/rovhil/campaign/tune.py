@@ -15,8 +15,10 @@ Procedure (docs/campaigns.md, "Tuning"):
   ``k1, k2, lambda``, PID ``kp, ki, kd``, as log-space *multipliers* of the nominal gains:
   ``grouped`` (default) has one multiplier for the translational axes x, y, z (keeping the
   nominal ratios between axes) and one for yaw psi: 6 dimensions for every controller;
-  ``per-dof`` has one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 10), narrowed
-  so every gain stays inside rov_sil's range; a zero nominal gain is replaced by the geometric
+  ``per-dof`` has one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed
+  so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
+  equivalent PID gains kp = Kd (alpha + gamma), ki = Kd alpha gamma reach much further than
+  x10 of PID's own nominal gains, and PID's ki ended at the edge of that box); a zero nominal gain is replaced by the geometric
   mean of the family's FALLBACK bounds. HSMC's k and phi (switching gain, boundary layer),
   STA's vmax and the integrator limits stay at their nominal values.
 - Optimiser: Optuna's TPE sampler (multivariate, seeded); the first trial is the nominal
@@ -105,7 +107,7 @@ class Dim:
 
 
 def search_space(controller: str, known: dict[str, ParamInfo], grouping: str = "grouped",
-                 span: float = 10.0) -> list[Dim]:
+                 span: float = 30.0) -> list[Dim]:
     """The controller's main gains as multipliers of their nominal values: one for x, y, z
     together and one for psi (``grouped``), or one per axis (``per-dof``), each between
     1/span and span and clipped so that every gain stays inside rov_sil's range."""
@@ -172,7 +174,7 @@ class TuneConfig:
     budget: int = 240  # SIL evaluations for the search
     batch: int = 8
     grouping: str = "grouped"
-    span: float = 10.0
+    span: float = 30.0
     sampler: str = "tpe"
     sampler_seed: int = 0
     timeout: float = 300.0
@@ -378,8 +380,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--batch", type=int, default=8, help="trials evaluated together (default 8)")
     p.add_argument("--grouping", choices=["grouped", "per-dof"], default="grouped",
                    help="grouped: one value for x,y,z and one for psi per gain (default)")
-    p.add_argument("--span", type=float, default=10.0,
-                   help="search nominal/SPAN .. nominal*SPAN in log space (default 10)")
+    p.add_argument("--span", type=float, default=30.0,
+                   help="search nominal/SPAN .. nominal*SPAN in log space (default 30)")
     p.add_argument("--sampler", choices=["tpe", "random", "cmaes"], default="tpe")
     p.add_argument("--sampler-seed", type=int, default=0)
     p.add_argument("--iae-ref", type=float, default=0.02, help="m (default 0.02)")
