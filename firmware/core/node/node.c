@@ -819,8 +819,9 @@ static int on_motor(node_t *n, int i, const uint8_t *d, uint8_t dlc, float t_s)
     return NODE_OK;
 }
 
-/* Common receive checks. Returns the receiver index (>= 0), NODE_IGNORED or a NODE_E* code. */
-static int rx_check(node_t *n, uint32_t id, const uint8_t *data, uint8_t dlc)
+/* Common receive checks. Returns NODE_OK with the receiver index in *k, NODE_IGNORED or a
+ * negative NODE_E* code. */
+static int rx_check(node_t *n, uint32_t id, const uint8_t *data, uint8_t dlc, int *k_out)
 {
     sat_inc(&n->diag.rx_frames);
     const can_codec_msg_info *m = can_codec_lookup(id);
@@ -844,7 +845,8 @@ static int rx_check(node_t *n, uint32_t id, const uint8_t *data, uint8_t dlc)
         sat_inc(&n->diag.rx_dropped);
         return NODE_EE2E;
     }
-    return k;
+    *k_out = k;
+    return NODE_OK;
 }
 
 int node_hil_tick(node_t *n, const uint8_t *data, uint8_t dlc, uint32_t *tick)
@@ -852,9 +854,10 @@ int node_hil_tick(node_t *n, const uint8_t *data, uint8_t dlc, uint32_t *tick)
     if (n == NULL || tick == NULL || (dlc > 0u && data == NULL)) {
         return NODE_EARG;
     }
-    const int k = rx_check(n, ROV_CAN_HIL_TICK_FRAME_ID, data, dlc);
-    if (k < 0) {
-        return k;
+    int k = -1;
+    const int rc = rx_check(n, ROV_CAN_HIL_TICK_FRAME_ID, data, dlc, &k);
+    if (rc != NODE_OK) {
+        return rc;
     }
     struct rov_can_hil_tick_t s;
     (void)rov_can_hil_tick_unpack(&s, data, dlc);
@@ -868,12 +871,12 @@ int node_ingest(node_t *n, uint32_t id, const uint8_t *data, uint8_t dlc, float 
     if (n == NULL || (dlc > 0u && data == NULL)) {
         return NODE_EARG;
     }
-    const int k = rx_check(n, id, data, dlc);
-    if (k < 0 || k == NODE_IGNORED) {
-        return k < 0 ? k : NODE_IGNORED;
+    int k = -1;
+    int rc = rx_check(n, id, data, dlc, &k);
+    if (rc != NODE_OK) {
+        return rc;
     }
     n->t_now = t_s;
-    int rc = NODE_OK;
     switch (k) {
     case RX_ARM: rc = on_arm(n, data, dlc); break;
     case RX_MS1:

@@ -1,0 +1,713 @@
+/* The board's CAN node through its public API: frames in (generated codec + E2E, like the
+ * host), frames out (decoded with the generated codec). E2E drops and counters, arming,
+ * failsafes with their cause codes and 0 V within one cycle, the parameter service, the
+ * lockstep frame order. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "node/node.h"
+#include "proto/can_codec.h"
+
+#define G 9.81f
+#define DT 0.005f
+
+static node_t s_node;
+
+/* ---- host side: one E2E sender per message ---- */
+
+static e2e_tx s_tx[ROV_CAN_MESSAGE_COUNT];
+
+static void host_reset(void)
+{
+    for (size_t i = 0; i < can_codec_count(); ++i) {
+        e2e_tx_init(&s_tx[i], can_codec_at(i)->data_id);
+    }
+}
+
+static e2e_tx *tx_for(uint32_t id)
+{
+    for (size_t i = 0; i < can_codec_count(); ++i) {
+        if (can_codec_at(i)->frame_id == id) {
+            return &s_tx[i];
+        }
+    }
+    fail_msg("no message 0x%x", (unsigned)id);
+    return NULL;
+}
+
+/* Protects the packed frame d and pushes it into the node; returns node_ingest's result. */
+static int put(uint32_t id, uint8_t d[8], float t)
+{
+    const can_codec_msg_info *m = can_codec_lookup(id);
+    assert_non_null(m);
+    assert_true(e2e_protect(tx_for(id), d, m->dlc) >= 0);
+    return node_ingest(&s_node, id, d, m->dlc, t);
+}
+
+static int send_heartbeat(float t)
+{
+    struct rov_can_host_heartbeat_t s = {0};
+    s.host_state = 1u;
+    uint8_t d[8] = {0};
+    (void)rov_can_host_heartbeat_pack(d, &s, sizeof d);
+    return put(ROV_CAN_HOST_HEARTBEAT_FRAME_ID, d, t);
+}
+
+static void send_imu(float t)
+{
+    uint8_t d[8] = {0};
+    struct rov_can_hil_imu_accel_t a = {0};
+    a.valid = 1u;
+    a.acc_z = rov_can_hil_imu_accel_acc_z_encode(-G);
+    (void)rov_can_hil_imu_accel_pack(d, &a, sizeof d);
+    assert_int_equal(put(ROV_CAN_HIL_IMU_ACCEL_FRAME_ID, d, t), NODE_OK);
+    struct rov_can_hil_imu_gyro_t g = {0};
+    g.valid = 1u;
+    memset(d, 0, sizeof d);
+    (void)rov_can_hil_imu_gyro_pack(d, &g, sizeof d);
+    assert_int_equal(put(ROV_CAN_HIL_IMU_GYRO_FRAME_ID, d, t), NODE_OK);
+}
+
+static void send_aiding(float t)
+{
+    uint8_t d[8] = {0};
+    struct rov_can_hil_dvl_t v = {0};
+    v.valid = 1u;
+    (void)rov_can_hil_dvl_pack(d, &v, sizeof d);
+    assert_int_equal(put(ROV_CAN_HIL_DVL_FRAME_ID, d, t), NODE_OK);
+    struct rov_can_hil_depth_t z = {0};
+    z.valid = 1u;
+    z.depth = rov_can_hil_depth_depth_encode(2.0f);
+    memset(d, 0, sizeof d);
+    (void)rov_can_hil_depth_pack(d, &z, sizeof d);
+    assert_int_equal(put(ROV_CAN_HIL_DEPTH_FRAME_ID, d, t), NODE_OK);
+    struct rov_can_hil_heading_t h = {0};
+    h.valid = 1u;
+    h.heading = rov_can_hil_heading_heading_encode(0.3f);
+    memset(d, 0, sizeof d);
+    (void)rov_can_hil_heading_pack(d, &h, sizeof d);
+    assert_int_equal(put(ROV_CAN_HIL_HEADING_FRAME_ID, d, t), NODE_OK);
+}
+
+static void send_motor(int i, uint8_t faults, float t)
+{
+    uint8_t d[8] = {0};
+    /* The four MotorStatusN share one layout: pack each with its own generated function. */
+    switch (i) {
+    case 0: {
+        struct rov_can_motor_status1_t s = {0};
+        s.index = 1u;
+        s.fault_flags = faults;
+        (void)rov_can_motor_status1_pack(d, &s, sizeof d);
+        break;
+    }
+    case 1: {
+        struct rov_can_motor_status2_t s = {0};
+        s.index = 2u;
+        s.fault_flags = faults;
+        (void)rov_can_motor_status2_pack(d, &s, sizeof d);
+        break;
+    }
+    case 2: {
+        struct rov_can_motor_status3_t s = {0};
+        s.index = 3u;
+        s.fault_flags = faults;
+        (void)rov_can_motor_status3_pack(d, &s, sizeof d);
+        break;
+    }
+    default: {
+        struct rov_can_motor_status4_t s = {0};
+        s.index = 4u;
+        s.fault_flags = faults;
+        (void)rov_can_motor_status4_pack(d, &s, sizeof d);
+        break;
+    }
+    }
+    assert_int_equal(put((uint32_t)ROV_CAN_MOTOR_STATUS1_FRAME_ID + (uint32_t)i, d, t), NODE_OK);
+}
+
+static int send_arm(uint8_t request, bool corrupt, float t)
+{
+    struct rov_can_arm_cmd_t s = {0};
+    s.arm_request = request;
+    uint8_t d[8] = {0};
+    (void)rov_can_arm_cmd_pack(d, &s, sizeof d);
+    assert_true(e2e_protect(tx_for(ROV_CAN_ARM_CMD_FRAME_ID), d, ROV_CAN_ARM_CMD_LENGTH) >= 0);
+    if (corrupt) {
+        d[0] ^= 0x01u;
+    }
+    return node_ingest(&s_node, ROV_CAN_ARM_CMD_FRAME_ID, d, ROV_CAN_ARM_CMD_LENGTH, t);
+}
+
+static int send_mode(uint8_t mode, float t)
+{
+    struct rov_can_mode_cmd_t s = {0};
+    s.requested_mode = mode;
+    uint8_t d[8] = {0};
+    (void)rov_can_mode_cmd_pack(d, &s, sizeof d);
+    return put(ROV_CAN_MODE_CMD_FRAME_ID, d, t);
+}
+
+static void param_get_frame(uint8_t table, uint8_t index, uint8_t d[8])
+{
+    struct rov_can_param_get_t s = {0};
+    s.table = table;
+    s.index = index;
+    memset(d, 0, 8);
+    (void)rov_can_param_get_pack(d, &s, 8);
+}
+
+static int send_param_set(uint8_t table, uint8_t index, float value, float t)
+{
+    struct rov_can_param_set_t s = {0};
+    s.table = table;
+    s.index = index;
+    s.value = value;
+    uint8_t d[8] = {0};
+    (void)rov_can_param_set_pack(d, &s, sizeof d);
+    return put(ROV_CAN_PARAM_SET_FRAME_ID, d, t);
+}
+
+/* ---- board side: what came out of the last cycle ---- */
+
+typedef struct {
+    bool have_cmd;
+    struct rov_can_thruster_cmd_t cmd;
+    bool have_hb;
+    struct rov_can_board_heartbeat_t hb;
+    int n_param;
+    struct rov_can_param_value_t param[8];
+    uint32_t ids[32];
+    int n;
+} outputs;
+
+static void drain(outputs *o)
+{
+    memset(o, 0, sizeof *o);
+    node_frame f;
+    while (node_drain(&s_node, &f)) {
+        if (o->n < 32) {
+            o->ids[o->n++] = f.id;
+        }
+        if (f.id == ROV_CAN_THRUSTER_CMD_FRAME_ID) {
+            o->have_cmd = true;
+            assert_int_equal(rov_can_thruster_cmd_unpack(&o->cmd, f.data, f.dlc), 0);
+        } else if (f.id == ROV_CAN_BOARD_HEARTBEAT_FRAME_ID) {
+            o->have_hb = true;
+            assert_int_equal(rov_can_board_heartbeat_unpack(&o->hb, f.data, f.dlc), 0);
+        } else if (f.id == ROV_CAN_PARAM_VALUE_FRAME_ID && o->n_param < 8) {
+            assert_int_equal(rov_can_param_value_unpack(&o->param[o->n_param++], f.data, f.dlc),
+                             0);
+        }
+    }
+}
+
+static bool zero_volts(const outputs *o)
+{
+    return o->have_cmd && o->cmd.enable == 0u && o->cmd.t1_voltage == 0 &&
+           o->cmd.t2_voltage == 0 && o->cmd.t3_voltage == 0 && o->cmd.t4_voltage == 0;
+}
+
+/* ---- a simulated bus around the node ---- */
+
+#define W_HOST 1u
+#define W_IMU 2u
+#define W_AIDING 4u
+#define W_MOTORS 8u
+#define W_ALL (W_HOST | W_IMU | W_AIDING | W_MOTORS)
+
+typedef struct {
+    float t;
+    uint32_t k;
+} world;
+
+static void step(world *w, unsigned what, outputs *o)
+{
+    if ((what & W_HOST) != 0u) {
+        assert_true(send_heartbeat(w->t) >= 0);
+    }
+    if ((what & W_IMU) != 0u) {
+        send_imu(w->t);
+    }
+    if ((what & W_AIDING) != 0u) {
+        send_aiding(w->t);
+    }
+    if ((what & W_MOTORS) != 0u) {
+        for (int i = 0; i < 4; ++i) {
+            send_motor(i, 0u, w->t);
+        }
+    }
+    node_cycle(&s_node, w->t);
+    drain(o);
+    assert_true(o->have_cmd);
+    w->t = (float)(++w->k) * DT;
+}
+
+static void node_setup(void)
+{
+    app_params p;
+    app_params_default(&p);
+    assert_int_equal(app_param_set(&p, "app.align_s", 0.1f), PARAM_OK);
+    assert_int_equal(app_param_set(&p, "ins.align_samples", 20.0f), PARAM_OK);
+    assert_int_equal(node_init(&s_node, &p, CTRL_HSMC, NULL), NODE_OK);
+    host_reset();
+}
+
+/* Healthy bus until the node is ready to arm (asserts 0 V all along). */
+static void until_ready(world *w)
+{
+    outputs o;
+    for (int i = 0; i < 200 && !node_arm_ready(&s_node); ++i) {
+        step(w, W_ALL, &o);
+        assert_true(zero_volts(&o));
+    }
+    assert_true(node_arm_ready(&s_node));
+}
+
+static void arm_and_hold(world *w)
+{
+    until_ready(w);
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w->t), NODE_OK);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_ARMED);
+    assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_HOLD_CHOICE, w->t), NODE_OK);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_HOLD);
+    outputs o;
+    step(w, W_ALL, &o);
+    assert_int_equal(o.cmd.enable, 1);
+}
+
+/* Runs with `what` until the node leaves HOLD; the first cycle in FAILSAFE must output 0 V.
+ * Returns the number of cycles it took. */
+static int until_failsafe(world *w, unsigned what)
+{
+    outputs o;
+    for (int i = 1; i <= 100; ++i) {
+        step(w, what, &o);
+        if (node_get_mode(&s_node) != NODE_MODE_HOLD) {
+            assert_int_equal(node_get_mode(&s_node), NODE_MODE_FAILSAFE);
+            assert_true(zero_volts(&o));
+            return i;
+        }
+        assert_int_equal(o.cmd.enable, 1);
+    }
+    fail_msg("no failsafe");
+    return -1;
+}
+
+/* ---- tests ---- */
+
+static void test_node_drops_repeated_skipped_and_corrupted_commands(void **state)
+{
+    (void)state;
+    node_setup();
+    outputs o;
+    uint8_t d[8];
+    e2e_tx *tx = tx_for(ROV_CAN_PARAM_GET_FRAME_ID);
+    const uint8_t dlc = ROV_CAN_PARAM_GET_LENGTH;
+
+    param_get_frame(0u, 0u, d);
+    assert_true(e2e_protect(tx, d, dlc) >= 0);
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_PARAM_GET_FRAME_ID, d, dlc, 0.0f), NODE_OK);
+    /* the same frame again: repeated */
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_PARAM_GET_FRAME_ID, d, dlc, 0.0f), NODE_EE2E);
+    /* one frame skipped (lost): commands accept a step of 1 only */
+    param_get_frame(0u, 1u, d);
+    assert_true(e2e_protect(tx, d, dlc) >= 0);
+    param_get_frame(0u, 1u, d);
+    assert_true(e2e_protect(tx, d, dlc) >= 0);
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_PARAM_GET_FRAME_ID, d, dlc, 0.0f), NODE_EE2E);
+    /* the receiver resynchronised: the next consecutive frame is accepted */
+    param_get_frame(0u, 2u, d);
+    assert_true(e2e_protect(tx, d, dlc) >= 0);
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_PARAM_GET_FRAME_ID, d, dlc, 0.0f), NODE_OK);
+    /* a corrupted payload bit */
+    param_get_frame(0u, 3u, d);
+    assert_true(e2e_protect(tx, d, dlc) >= 0);
+    d[2] ^= 0x04u;
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_PARAM_GET_FRAME_ID, d, dlc, 0.0f), NODE_EE2E);
+    /* wrong DLC, unknown ID, and the board's own telemetry ID (ignored, not dropped) */
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_PARAM_GET_FRAME_ID, d, 4u, 0.0f), NODE_EDLC);
+    assert_int_equal(node_ingest(&s_node, 0x7FFu, d, 8u, 0.0f), NODE_EUNKNOWN);
+    assert_int_equal(node_ingest(&s_node, ROV_CAN_NAV_POSITION_FRAME_ID, d, 8u, 0.0f),
+                     NODE_IGNORED);
+
+    const node_diag *dg = node_get_diag(&s_node);
+    assert_int_equal(dg->rx_e2e_errors, 3);
+    assert_int_equal(dg->rx_bad_dlc, 1);
+    assert_int_equal(dg->rx_unknown_id, 1);
+    assert_int_equal(dg->rx_dropped, 5);
+    assert_int_equal(dg->rx_ignored, 1);
+    assert_int_equal(node_e2e_errors(&s_node), 3);
+
+    /* exactly the two accepted requests were answered, and the heartbeat reports the counts */
+    node_cycle(&s_node, 0.0f);
+    drain(&o);
+    assert_int_equal(o.n_param, 2);
+    assert_int_equal(o.param[0].index, 0);
+    assert_int_equal(o.param[1].index, 2);
+    assert_true(o.have_hb);
+    assert_int_equal(o.hb.e2e_errors, 3);
+    assert_int_equal(o.hb.dropped_frames, 5);
+}
+
+static void test_node_streams_accept_one_lost_frame(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    step(&w, W_HOST, &o);
+    (void)e2e_protect(tx_for(ROV_CAN_HOST_HEARTBEAT_FRAME_ID), (uint8_t[8]){0}, 6u); /* lost */
+    assert_int_equal(send_heartbeat(w.t), NODE_OK);
+    assert_int_equal(node_get_diag(&s_node)->rx_e2e_errors, 0);
+}
+
+static void test_node_thrusters_stay_zero_without_a_valid_arm(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    until_ready(&w);
+    for (int i = 0; i < 100; ++i) {
+        step(&w, W_ALL, &o);
+        assert_true(zero_volts(&o));
+        assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+    }
+    /* a mode request without arming is refused */
+    assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_TRACKING_CHOICE, w.t),
+                     NODE_EREFUSED);
+    /* an ARM with a bad CRC is dropped */
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, true, w.t), NODE_EE2E);
+    for (int i = 0; i < 50; ++i) {
+        step(&w, W_ALL, &o);
+        assert_true(zero_volts(&o));
+        assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+    }
+    /* a valid ARM: ARMED still holds 0 V (Enable = 0) until a mode request */
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_OK);
+    step(&w, W_ALL, &o);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_ARMED);
+    assert_true(zero_volts(&o));
+    assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_TRACKING_CHOICE, w.t), NODE_OK);
+    step(&w, W_ALL, &o);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_TRACKING);
+    assert_int_equal(o.cmd.enable, 1);
+    assert_int_equal(o.hb.mode, 0); /* not a heartbeat cycle: hb zeroed */
+    /* back to ARMED, then DISARMED: 0 V again */
+    assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_ARMED_CHOICE, w.t), NODE_OK);
+    step(&w, W_ALL, &o);
+    assert_true(zero_volts(&o));
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_DISARM_CHOICE, false, w.t), NODE_OK);
+    step(&w, W_ALL, &o);
+    assert_true(zero_volts(&o));
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+}
+
+static void test_node_arm_refused_when_not_healthy(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    /* no motor drivers on the bus: never ready */
+    for (int i = 0; i < 100; ++i) {
+        step(&w, W_HOST | W_IMU | W_AIDING, &o);
+    }
+    node_health h;
+    node_get_health(&s_node, &h);
+    assert_true(h.nav_ready && h.sensors_ok && h.host_ok && h.params_ok);
+    assert_false(h.motors_ok);
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_EREFUSED);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+    assert_int_equal(node_get_diag(&s_node)->cmd_refused, 1);
+}
+
+static void test_node_param_write_refused_while_armed(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    until_ready(&w);
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_OK);
+    assert_int_equal(send_param_set(NODE_TABLE_HSMC, 0u, 321.0f, w.t), NODE_OK);
+    step(&w, W_ALL, &o);
+    assert_int_equal(o.n_param, 1);
+    assert_int_equal(o.param[0].status, NODE_PARAM_REFUSED_ARMED);
+    assert_float_equal(o.param[0].value, 500.0f, 0.0f);
+    float v = 0.0f;
+    assert_int_equal(node_param_info(&s_node, NODE_TABLE_HSMC, 0u, NULL, NULL, &v, NULL, NULL),
+                     NODE_PARAM_OK);
+    assert_float_equal(v, 500.0f, 0.0f);
+    assert_float_equal(s_node.app.p.ctrl.hsmc_kd[0], 500.0f, 0.0f);
+}
+
+static void test_node_param_read_write_by_table_and_index(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    uint8_t d[8];
+    /* read HSMC 0 = hsmc.kd.x over CAN */
+    param_get_frame(NODE_TABLE_HSMC, 0u, d);
+    assert_int_equal(put(ROV_CAN_PARAM_GET_FRAME_ID, d, 0.0f), NODE_OK);
+    assert_int_equal(send_param_set(NODE_TABLE_HSMC, 0u, 321.0f, 0.0f), NODE_OK);
+    assert_int_equal(send_param_set(NODE_TABLE_HSMC, 0u, -1.0f, 0.0f), NODE_OK);
+    assert_int_equal(send_param_set(NODE_TABLE_HSMC, 200u, 1.0f, 0.0f), NODE_OK);
+    assert_int_equal(send_param_set(9u, 0u, 1.0f, 0.0f), NODE_OK);
+    assert_int_equal(send_param_set(NODE_TABLE_HSMC, 0u, NAN, 0.0f), NODE_OK);
+    step(&w, W_ALL, &o);
+    assert_int_equal(o.n_param, 6);
+    assert_int_equal(o.param[0].status, NODE_PARAM_OK);
+    assert_float_equal(o.param[0].value, 500.0f, 0.0f);
+    assert_int_equal(o.param[1].status, NODE_PARAM_OK);
+    assert_float_equal(o.param[1].value, 321.0f, 0.0f);
+    assert_int_equal(o.param[2].status, NODE_PARAM_OUT_OF_RANGE);
+    assert_float_equal(o.param[2].value, 321.0f, 0.0f);
+    assert_int_equal(o.param[3].status, NODE_PARAM_NOT_FOUND);
+    assert_int_equal(o.param[4].status, NODE_PARAM_BAD_TABLE);
+    assert_int_equal(o.param[5].status, NODE_PARAM_OUT_OF_RANGE);
+    /* the running app uses the new gain */
+    assert_float_equal(s_node.app.p.ctrl.hsmc_kd[0], 321.0f, 0.0f);
+    /* replies follow the cycle's frames */
+    assert_int_equal(o.ids[0], ROV_CAN_THRUSTER_CMD_FRAME_ID);
+    assert_int_equal(o.ids[o.n - 1], ROV_CAN_PARAM_VALUE_FRAME_ID);
+
+    /* every app parameter has exactly one (table, index), and the lookup is its inverse */
+    size_t listed = 0;
+    for (uint32_t t = 0; t < NODE_N_TABLES; ++t) {
+        for (uint32_t i = 0; i < 256u; ++i) {
+            const char *name = NULL;
+            if (node_param_info(&s_node, t, i, &name, NULL, NULL, NULL, NULL) != NODE_PARAM_OK) {
+                break;
+            }
+            uint8_t tt = 0xFF, ii = 0xFF;
+            assert_int_equal(node_param_lookup(&s_node, name, &tt, &ii), NODE_OK);
+            assert_int_equal(tt, t);
+            assert_int_equal(ii, i);
+            assert_true(strncmp(name, node_table_prefix(t), strlen(node_table_prefix(t))) == 0);
+            ++listed;
+        }
+    }
+    assert_int_equal(listed, app_param_count());
+    uint8_t tt = 0, ii = 0;
+    assert_int_equal(node_param_lookup(&s_node, "hsmc.kd.x", &tt, &ii), NODE_OK);
+    assert_int_equal(tt, NODE_TABLE_HSMC);
+    assert_int_equal(ii, 0);
+    assert_int_equal(node_param_lookup(&s_node, "no.such", &tt, &ii), NODE_EUNKNOWN);
+    /* the board starts tracking on command only */
+    assert_int_equal(node_param_lookup(&s_node, "app.auto_start", &tt, &ii), NODE_OK);
+    float now = -1.0f;
+    assert_int_equal(node_param_write(&s_node, tt, ii, 1.0f, &now), NODE_PARAM_OUT_OF_RANGE);
+    assert_float_equal(now, 0.0f, 0.0f);
+    /* an INS parameter restarts the alignment, and the node gets ready again */
+    assert_int_equal(node_param_lookup(&s_node, "ins.dvl_sigma_mps", &tt, &ii), NODE_OK);
+    assert_int_equal(node_param_write(&s_node, tt, ii, 0.03f, &now), NODE_PARAM_OK);
+    assert_float_equal(s_node.app.p.ins.dvl_sigma_mps, 0.03f, 0.0f);
+    until_ready(&w);
+}
+
+static void test_node_failsafe_host_heartbeat_timeout(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    const float t_last = w.t - DT;
+    const int n = until_failsafe(&w, W_IMU | W_AIDING | W_MOTORS);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_HOST_HEARTBEAT_TIMEOUT);
+    /* 100 ms without a heartbeat is the limit: the first cycle beyond it */
+    const float t_fs = t_last + (float)n * DT;
+    assert_true(t_fs - t_last > 0.1f);
+    assert_true(t_fs - t_last <= 0.1f + DT + 1e-4f);
+
+    /* latched: a healthy bus again does not leave FAILSAFE, ARM is refused */
+    outputs o;
+    for (int i = 0; i < 20; ++i) {
+        step(&w, W_ALL, &o);
+        assert_true(zero_volts(&o));
+    }
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_EREFUSED);
+    assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_HOLD_CHOICE, w.t), NODE_EREFUSED);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_FAILSAFE);
+    /* DISARM then ARM leaves it; the cause is reported until the re-arm */
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_DISARM_CHOICE, false, w.t), NODE_OK);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_HOST_HEARTBEAT_TIMEOUT);
+    until_ready(&w);
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_OK);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_ARMED);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_NONE);
+}
+
+static void test_node_failsafe_sensor_timeout(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    (void)until_failsafe(&w, W_HOST | W_MOTORS);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_SENSOR_TIMEOUT);
+    /* the heartbeat reports it */
+    outputs o;
+    do {
+        step(&w, W_HOST | W_MOTORS, &o);
+    } while (!o.have_hb);
+    assert_int_equal(o.hb.mode, NODE_MODE_FAILSAFE);
+    assert_int_equal(o.hb.cause, NODE_CAUSE_SENSOR_TIMEOUT);
+    assert_int_equal(o.hb.sensors_ok, 0);
+}
+
+static void test_node_failsafe_nan_sensor_sample(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    node_push_depth(&s_node, NAN, w.t);
+    outputs o;
+    step(&w, W_ALL, &o);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_FAILSAFE);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_NON_FINITE);
+    assert_true(zero_volts(&o));
+    assert_int_equal(node_get_diag(&s_node)->nonfinite, 1);
+
+    /* the same while disarmed is counted and dropped, no failsafe */
+    node_setup();
+    w.t = 0.0f;
+    w.k = 0u;
+    const float bad[3] = {0.0f, INFINITY, 0.0f};
+    const float acc[3] = {0.0f, 0.0f, -G};
+    node_push_imu(&s_node, bad, acc, 0.0f);
+    step(&w, W_ALL, &o);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+    assert_int_equal(node_get_diag(&s_node)->nonfinite, 1);
+}
+
+static void test_node_failsafe_motor_fault(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    send_motor(1, 0x01u, w.t); /* driver 2: overcurrent */
+    outputs o;
+    step(&w, W_HOST | W_IMU | W_AIDING, &o);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_FAILSAFE);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_MOTOR_FAULT);
+    assert_true(zero_volts(&o));
+}
+
+static void test_node_failsafe_motor_silent(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    outputs o;
+    for (int i = 1; i <= 100; ++i) {
+        step(&w, W_HOST | W_IMU | W_AIDING, &o);
+        for (int m = 0; m < 4; ++m) {
+            if (m != 2) {
+                send_motor(m, 0u, w.t); /* driver 3 went silent */
+            }
+        }
+        if (node_get_mode(&s_node) != NODE_MODE_HOLD) {
+            break;
+        }
+    }
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_FAILSAFE);
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_MOTOR_SILENT);
+    assert_true(zero_volts(&o));
+}
+
+static void test_node_failsafe_ins_unhealthy(void **state)
+{
+    (void)state;
+    node_setup();
+    float now = 0.0f;
+    uint8_t t = 0, i = 0;
+    assert_int_equal(node_param_lookup(&s_node, "ins.dvl_timeout_s", &t, &i), NODE_OK);
+    assert_int_equal(node_param_write(&s_node, t, i, 0.05f, &now), NODE_PARAM_OK);
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    (void)until_failsafe(&w, W_HOST | W_IMU | W_MOTORS); /* no DVL, depth, heading */
+    assert_int_equal(node_get_cause(&s_node), NODE_CAUSE_INS_UNHEALTHY);
+}
+
+static void test_node_lockstep_frame_order(void **state)
+{
+    (void)state;
+    node_setup();
+    outputs o;
+    for (uint32_t tick = 0; tick < 41u; ++tick) {
+        node_cycle_tick(&s_node, tick);
+        drain(&o);
+        int k = 0;
+        assert_int_equal(o.ids[k++], ROV_CAN_THRUSTER_CMD_FRAME_ID);
+        if (tick % 20u == 0u) {
+            assert_int_equal(o.ids[k++], ROV_CAN_BOARD_HEARTBEAT_FRAME_ID);
+        }
+        if (tick % 4u == 0u) {
+            assert_int_equal(o.ids[k++], ROV_CAN_NAV_POSITION_FRAME_ID);
+            assert_int_equal(o.ids[k++], ROV_CAN_NAV_ATTITUDE_FRAME_ID);
+            assert_int_equal(o.ids[k++], ROV_CAN_NAV_VELOCITY_FRAME_ID);
+            assert_int_equal(o.ids[k++], ROV_CAN_CTRL_TRACK_ERR_FRAME_ID);
+            assert_int_equal(o.ids[k++], ROV_CAN_CTRL_SURFACE_FRAME_ID);
+        }
+        assert_int_equal(o.n, k);
+        assert_true(zero_volts(&o));
+    }
+    /* an undrained cycle is replaced and counted */
+    node_cycle_tick(&s_node, 41u);
+    node_cycle_tick(&s_node, 42u);
+    assert_int_equal(node_get_diag(&s_node)->tx_overflow, 1);
+}
+
+static void test_node_safe_frame_disarms(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    arm_and_hold(&w);
+    node_frame f;
+    node_safe_frame(&s_node, &f);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_DISARMED);
+    struct rov_can_thruster_cmd_t c;
+    assert_int_equal(rov_can_thruster_cmd_unpack(&c, f.data, f.dlc), 0);
+    assert_int_equal(c.enable, 0);
+    assert_int_equal(c.t1_voltage, 0);
+    e2e_rx rx;
+    e2e_rx_init(&rx, ROV_CAN_THRUSTER_CMD_E2E_DATA_ID, ROV_CAN_THRUSTER_CMD_LENGTH, 1u);
+    assert_true(e2e_accepted(e2e_check(&rx, f.data, f.dlc)));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_node_drops_repeated_skipped_and_corrupted_commands),
+        cmocka_unit_test(test_node_streams_accept_one_lost_frame),
+        cmocka_unit_test(test_node_thrusters_stay_zero_without_a_valid_arm),
+        cmocka_unit_test(test_node_arm_refused_when_not_healthy),
+        cmocka_unit_test(test_node_param_write_refused_while_armed),
+        cmocka_unit_test(test_node_param_read_write_by_table_and_index),
+        cmocka_unit_test(test_node_failsafe_host_heartbeat_timeout),
+        cmocka_unit_test(test_node_failsafe_sensor_timeout),
+        cmocka_unit_test(test_node_failsafe_nan_sensor_sample),
+        cmocka_unit_test(test_node_failsafe_motor_fault),
+        cmocka_unit_test(test_node_failsafe_motor_silent),
+        cmocka_unit_test(test_node_failsafe_ins_unhealthy),
+        cmocka_unit_test(test_node_lockstep_frame_order),
+        cmocka_unit_test(test_node_safe_frame_disarms),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
