@@ -8,7 +8,10 @@
 #   ROV_CAN_OVER_UART   board_can_* carried as SLCAN over USART1 instead of bxCAN1
 #                       (default: ON with ROV_QEMU, which has no bxCAN model)
 #   ROV_SLCAN_START_OPEN the SLCAN link sends frames before the host's "O" (default: ROV_QEMU)
-#   ROV_PORT_APP_SOURCE the file implementing port_app.h (default app_stub.c)
+#   ROV_PORT_APP_SOURCE the file implementing port_app.h (default node_glue.c, the CAN node;
+#                       app_stub.c for bring-up)
+#   ROV_LOCKSTEP        node_glue.c runs one cycle per HilTick (default: ROV_QEMU, for PIL)
+#   ROV_NO_MOTORS       node_glue.c skips the motor-driver checks
 enable_language(ASM)
 option(ROV_QEMU "Build the STM32F405 image for QEMU netduinoplus2 (semihosting exits)" OFF)
 if(ROV_QEMU)
@@ -19,8 +22,20 @@ else()
   option(ROV_CAN_OVER_UART "CAN frames as SLCAN over USART1" OFF)
   option(ROV_SLCAN_START_OPEN "SLCAN link forwards frames before the host sends O" OFF)
 endif()
-set(ROV_PORT_APP_SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/app_stub.c CACHE FILEPATH
-    "Implementation of port_app.h linked into rov_fw")
+if(TARGET rov_node)
+  set(_app_default ${CMAKE_CURRENT_SOURCE_DIR}/node_glue.c)
+else()
+  set(_app_default ${CMAKE_CURRENT_SOURCE_DIR}/app_stub.c)
+endif()
+set(ROV_PORT_APP_SOURCE ${_app_default} CACHE FILEPATH
+    "Implementation of port_app.h linked into rov_fw (node_glue.c or app_stub.c)")
+# PIL under QEMU runs in lockstep with the host (HilTick is the clock).
+if(ROV_QEMU)
+  option(ROV_LOCKSTEP "node_glue.c: one control cycle per HilTick frame" ON)
+else()
+  option(ROV_LOCKSTEP "node_glue.c: one control cycle per HilTick frame" OFF)
+endif()
+option(ROV_NO_MOTORS "node_glue.c: no motor drivers on the bus (skip MotorStatus checks)" OFF)
 set(ROV_RUN_TICKS 0 CACHE STRING "QEMU smoke runs: exit after this many ticks (0: run forever)")
 
 set(_port ${CMAKE_CURRENT_SOURCE_DIR})
@@ -58,10 +73,22 @@ rov_warnings(rov_bsp)
 add_executable(rov_fw ${_port}/main.c ${ROV_PORT_APP_SOURCE})
 set_target_properties(rov_fw PROPERTIES SUFFIX ".elf" RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_compile_definitions(rov_fw PRIVATE ROV_RUN_TICKS=${ROV_RUN_TICKS}u)
+if(ROV_LOCKSTEP)
+  target_compile_definitions(rov_fw PRIVATE ROV_LOCKSTEP)
+endif()
+if(ROV_NO_MOTORS)
+  target_compile_definitions(rov_fw PRIVATE ROV_NO_MOTORS)
+endif()
+set(_fw_core_libs)
+foreach(m node app control nav)
+  if(TARGET rov_${m})
+    list(APPEND _fw_core_libs rov_${m})
+  endif()
+endforeach()
 # --whole-archive for the BSP: its strong handlers must win over start-up's weak aliases even
 # though nothing references them by name.
 target_link_libraries(rov_fw PRIVATE -Wl,--whole-archive rov_bsp -Wl,--no-whole-archive
-                      rov_port_portable rov_proto rov_math rov_param m)
+                      ${_fw_core_libs} rov_port_portable rov_proto rov_math rov_param m)
 rov_warnings(rov_fw)
 set(_ld ${_port}/stm32f405.ld)
 target_link_options(rov_fw PRIVATE

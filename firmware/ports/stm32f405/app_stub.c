@@ -28,6 +28,11 @@ static void send_zero_command(int (*send)(const board_can_frame *))
     (void)send(&f);
 }
 
+bool port_app_lockstep(void)
+{
+    return false;
+}
+
 uint32_t port_app_rate_hz(void)
 {
     return 200u;

@@ -86,6 +86,10 @@ int board_sched_start(uint32_t rate_hz);
  * loop never runs two cycles back to back to catch up.
  */
 uint32_t board_sched_wait(void);
+/** Ticks since board_sched_start() (ISR-safe snapshot). */
+uint32_t board_sched_ticks(void);
+/** Sleeps (WFI) until the next interrupt of any kind. */
+void board_idle(void);
 /** Ticks skipped because a cycle overran its period. */
 uint32_t board_sched_overruns(void);
 /** Scheduler period in seconds (1 / rate_hz), 0 before board_sched_start(). */

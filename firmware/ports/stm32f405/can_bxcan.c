@@ -6,6 +6,9 @@
  * - ABOM: the controller leaves bus-off by itself after 128 x 11 recessive bits; the SCE
  *   interrupt counts bus-off and error-passive entries. TXFP: the 3 TX mailboxes go out in
  *   request order (FIFO), so a burst of frames keeps its order on the bus.
+ * - TX: a 32-frame software queue behind the mailboxes, refilled from the TX interrupt
+ *   (RQCPx), so a cycle's burst (ThrusterCmd + heartbeat + telemetry, 8 frames) is not
+ *   limited to 3; all mailbox writes happen in tx_pump() with interrupts masked, in order.
  * - RX FIFO0 interrupt drains the hardware FIFO (3 frames deep) into a 32-frame ring; FIFO
  *   overruns (FOVR0) and ring overflow are counted as rx_overruns.
  * - Filters: bank 0 in 32-bit mask mode accepting everything into FIFO0 (the app filters by ID
@@ -21,15 +24,19 @@
 #include "ring.h"
 #include "stm32f405_regs.h"
 
+void CAN1_TX_IRQHandler(void);
 void CAN1_RX0_IRQHandler(void);
 void CAN1_SCE_IRQHandler(void);
 
 #define CAN_RX_RING 32u
+#define CAN_TX_RING 32u
 #define CAN_TIMEOUT_LOOPS 200000u /* INAK takes 11 recessive bits: microseconds on a live bus */
 #define CAN_IRQ_PRIO 5u
 
 static board_can_frame s_rx_storage[CAN_RX_RING];
 static ring_t s_rx;
+static board_can_frame s_tx_storage[CAN_TX_RING];
+static ring_t s_tx;
 static bool s_ready;
 static volatile uint32_t s_fifo_overruns;
 static volatile uint32_t s_bus_off_events;
@@ -63,6 +70,7 @@ static void gpio_init_can_pins(void)
 int bxcan_init(uint32_t pclk1_hz, uint32_t bitrate, bool loopback)
 {
     (void)ring_init(&s_rx, s_rx_storage, (uint32_t)sizeof(board_can_frame), CAN_RX_RING);
+    (void)ring_init(&s_tx, s_tx_storage, (uint32_t)sizeof(board_can_frame), CAN_TX_RING);
     can_timing t;
     if (can_timing_compute(pclk1_hz, bitrate, &t) != CAN_TIMING_OK) {
         return BOARD_EARG;
@@ -95,7 +103,9 @@ int bxcan_init(uint32_t pclk1_hz, uint32_t bitrate, bool loopback)
     CAN_FA1R |= 1u;
     CAN_FMR &= ~CAN_FMR_FINIT;
 
-    CAN_IER = CAN_IER_FMPIE0 | CAN_IER_FOVIE0 | CAN_IER_BOFIE | CAN_IER_EPVIE | CAN_IER_ERRIE;
+    CAN_IER = CAN_IER_TMEIE | CAN_IER_FMPIE0 | CAN_IER_FOVIE0 | CAN_IER_BOFIE | CAN_IER_EPVIE |
+              CAN_IER_ERRIE;
+    nvic_enable(IRQN_CAN1_TX, CAN_IRQ_PRIO);
     nvic_enable(IRQN_CAN1_RX0, CAN_IRQ_PRIO);
     nvic_enable(IRQN_CAN1_SCE, CAN_IRQ_PRIO);
 
@@ -109,6 +119,11 @@ int bxcan_init(uint32_t pclk1_hz, uint32_t bitrate, bool loopback)
 
 /* The SCE handler masks BOF/EPV after counting an entry (no interrupt storm while the state
  * lasts); the main loop re-arms them once the controller has left that state. */
+static bool frame_valid(const board_can_frame *f)
+{
+    return f != NULL && f->dlc <= 8u && f->id <= (f->extended ? 0x1FFFFFFFu : 0x7FFu);
+}
+
 static void rearm_error_irqs(void)
 {
     const uint32_t primask = irq_save(); /* CAN_IER is also written by the SCE handler */
@@ -124,9 +139,32 @@ static void rearm_error_irqs(void)
     irq_restore(primask);
 }
 
-static bool frame_valid(const board_can_frame *f)
+static void mailbox_write(uint32_t mb, const board_can_frame *f)
 {
-    return f != NULL && f->dlc <= 8u && f->id <= (f->extended ? 0x1FFFFFFFu : 0x7FFu);
+    const uint32_t tir = f->extended ? ((f->id << CAN_XIR_EXID_POS) | CAN_XIR_IDE)
+                                     : (f->id << CAN_XIR_STID_POS);
+    CAN_TIR(mb) = tir | (f->rtr ? CAN_XIR_RTR : 0u);
+    CAN_TDTR(mb) = f->dlc;
+    CAN_TDLR(mb) = (uint32_t)f->data[0] | ((uint32_t)f->data[1] << 8) |
+                   ((uint32_t)f->data[2] << 16) | ((uint32_t)f->data[3] << 24);
+    CAN_TDHR(mb) = (uint32_t)f->data[4] | ((uint32_t)f->data[5] << 8) |
+                   ((uint32_t)f->data[6] << 16) | ((uint32_t)f->data[7] << 24);
+    CAN_TIR(mb) |= CAN_TIR_TXRQ;
+}
+
+/* Moves queued frames into free mailboxes, oldest first. Called with interrupts masked (thread)
+ * or from the TX interrupt; the queue's consumer side is only ever here. */
+static void tx_pump(void)
+{
+    for (uint32_t n = 0; n < 3u; ++n) {
+        const uint32_t tsr = CAN_TSR;
+        if ((tsr & (7u << 26)) == 0u || ring_count(&s_tx) == 0u) {
+            return;
+        }
+        board_can_frame f;
+        (void)ring_pop(&s_tx, &f);
+        mailbox_write((tsr >> CAN_TSR_CODE_POS) & 3u, &f); /* CODE: next empty mailbox */
+    }
 }
 
 int bxcan_send(const board_can_frame *f)
@@ -143,23 +181,23 @@ int bxcan_send(const board_can_frame *f)
         ++s_tx_dropped;
         return BOARD_EBUSOFF;
     }
-    const uint32_t tsr = CAN_TSR;
-    if ((tsr & (7u << 26)) == 0u) { /* TME0..2 all clear: no empty mailbox */
+    const uint32_t primask = irq_save();
+    const bool queued = ring_push(&s_tx, f);
+    tx_pump();
+    irq_restore(primask);
+    if (!queued) {
         ++s_tx_dropped;
         return BOARD_EBUSY;
     }
-    const uint32_t mb = (tsr >> CAN_TSR_CODE_POS) & 3u; /* next empty mailbox */
-    const uint32_t tir = f->extended ? ((f->id << CAN_XIR_EXID_POS) | CAN_XIR_IDE)
-                                     : (f->id << CAN_XIR_STID_POS);
-    CAN_TIR(mb) = tir | (f->rtr ? CAN_XIR_RTR : 0u);
-    CAN_TDTR(mb) = f->dlc;
-    CAN_TDLR(mb) = (uint32_t)f->data[0] | ((uint32_t)f->data[1] << 8) |
-                   ((uint32_t)f->data[2] << 16) | ((uint32_t)f->data[3] << 24);
-    CAN_TDHR(mb) = (uint32_t)f->data[4] | ((uint32_t)f->data[5] << 8) |
-                   ((uint32_t)f->data[6] << 16) | ((uint32_t)f->data[7] << 24);
-    CAN_TIR(mb) |= CAN_TIR_TXRQ;
     ++s_tx_frames;
     return BOARD_OK;
+}
+
+void CAN1_TX_IRQHandler(void)
+{
+    /* RQCP0..2 are rc_w1; clearing them also clears TXOK/ALST/TERR of that mailbox. */
+    CAN_TSR = CAN_TSR_RQCP0 | (CAN_TSR_RQCP0 << 8) | (CAN_TSR_RQCP0 << 16);
+    tx_pump();
 }
 
 /*
@@ -169,17 +207,30 @@ int bxcan_send(const board_can_frame *f)
  */
 int bxcan_send_polled(const board_can_frame *f)
 {
-    int rc = bxcan_send(f);
-    if (rc == BOARD_EBUSY) {
+    if (!frame_valid(f)) {
+        return BOARD_EARG;
+    }
+    if (!s_ready) {
+        return BOARD_EHW;
+    }
+    /* Stale commands first out of the way: the queue (consumer side: we run with interrupts
+     * masked here, so the TX interrupt cannot race), then the mailboxes. */
+    board_can_frame stale;
+    while (ring_pop(&s_tx, &stale)) {
+        ++s_tx_dropped;
+    }
+    if ((CAN_TSR & (7u << 26)) == 0u) {
         CAN_TSR = (1u << 7) | (1u << 15) | (1u << 23); /* ABRQ0..2 */
         for (uint32_t i = 0; i < CAN_TIMEOUT_LOOPS && (CAN_TSR & (7u << 26)) == 0u; ++i) {
         }
-        rc = bxcan_send(f);
     }
-    if (rc != BOARD_OK) {
-        return rc;
+    const uint32_t tsr = CAN_TSR;
+    if ((tsr & (7u << 26)) == 0u) {
+        return BOARD_EBUSY;
     }
-    /* All mailboxes empty again = our frame went out (or was the last one to fail). */
+    mailbox_write((tsr >> CAN_TSR_CODE_POS) & 3u, f);
+    ++s_tx_frames;
+    /* All mailboxes empty again = the frame has left (or failed for good: bus-off). */
     for (uint32_t i = 0; i < CAN_TIMEOUT_LOOPS; ++i) {
         if ((CAN_TSR & (7u << 26)) == (7u << 26)) {
             return BOARD_OK;

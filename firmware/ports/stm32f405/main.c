@@ -85,14 +85,25 @@ int main(void)
         board_reset(0x21);
     }
     const float period_s = board_sched_period_s();
+    const bool lockstep = port_app_lockstep();
     for (;;) {
-        const uint32_t tick = board_sched_wait();
+        uint32_t tick;
+        if (lockstep) {
+            /* The host's HilTick frames are the clock: look at the receive path on every
+             * wake-up (UART/CAN interrupt, or SysTick at the latest). */
+            board_idle();
+            tick = board_sched_ticks();
+        } else {
+            tick = board_sched_wait();
+        }
         const float t_s = (float)tick * period_s;
         board_can_frame f;
         for (uint32_t n = 0; n < RX_BUDGET && board_can_receive(&f) == 1; ++n) {
             port_app_on_frame(&f, t_s);
         }
-        port_app_cycle(t_s);
+        if (!lockstep) {
+            port_app_cycle(t_s);
+        }
         board_watchdog_kick();
 #ifdef ROV_FAULT_AT_TICK
         if (tick == ROV_FAULT_AT_TICK) {

@@ -1,9 +1,9 @@
 /**
  * @file port_app.h
  * @brief The seam between this board and the application: main.c calls these, and exactly one
- *        file implements them. Until firmware/core/app lands, app_stub.c does (it keeps the
- *        thrusters disabled and sends the zero ThrusterCmd every cycle); the app glue replaces
- *        it by being listed instead of app_stub.c in CMakeLists.txt (ROV_PORT_APP_SOURCE).
+ *        file implements them (ROV_PORT_APP_SOURCE in CMakeLists.txt): node_glue.c, the board's
+ *        CAN node (core/node + core/app), by default; app_stub.c, which keeps the thrusters
+ *        disabled and only sends the zero ThrusterCmd every cycle, for board bring-up.
  *
  * All are called from the main loop (thread context), never from an ISR, except
  * port_app_safe_outputs(), which the fault handlers call with interrupts masked.
@@ -11,12 +11,17 @@
 #ifndef ROV_PORT_APP_H
 #define ROV_PORT_APP_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "board.h"
 
 /** Control loop rate, Hz (200 by default); must divide 1,000,000 and be <= 1000. */
 uint32_t port_app_rate_hz(void);
+/** True when the host's frames are the clock (lockstep PIL): main.c then polls the receive
+ *  path on every wake-up instead of only once per SysTick tick, and cycles run from
+ *  port_app_on_frame(). */
+bool port_app_lockstep(void);
 /** Once, after board_init() and before the scheduler starts. Returns 0 or a negative code
  *  (the board then stays in the safe state: the loop runs, outputs stay at 0 V). */
 int port_app_init(void);

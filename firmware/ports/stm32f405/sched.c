@@ -58,6 +58,16 @@ uint32_t board_sched_wait(void)
     return now;
 }
 
+void board_idle(void)
+{
+    __asm volatile("wfi" ::: "memory");
+}
+
+uint32_t board_sched_ticks(void)
+{
+    return s_ticks;
+}
+
 uint32_t board_sched_overruns(void)
 {
     return s_overruns;

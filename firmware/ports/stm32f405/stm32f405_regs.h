@@ -174,6 +174,7 @@
 #define CAN_RF0R_FULL0 (1u << 3)
 #define CAN_RF0R_FOVR0 (1u << 4)
 #define CAN_RF0R_RFOM0 (1u << 5)
+#define CAN_IER_TMEIE (1u << 0)
 #define CAN_IER_FMPIE0 (1u << 1)
 #define CAN_IER_FOVIE0 (1u << 3)
 #define CAN_IER_EWGIE (1u << 8)
