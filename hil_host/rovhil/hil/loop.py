@@ -115,6 +115,7 @@ class HilRun:
         self.t = 0.0
         self.tick = 0
         self.hb_stopped_at: float | None = None
+        self.hb_last_sent: float | None = None
         self.t_track0: float | None = None
         self.t_end: float | None = None
         self.tracking_rows = 0
@@ -171,10 +172,6 @@ class HilRun:
                       file=sys.stderr)
             return
         self.stats.on_tx(msg.arbitration_id, len(msg.data))
-        if self.motors is not None:
-            # Emulated drivers live on the host's bus connection: they see the host's frames
-            # only through here (no loopback); in practice nothing the host sends is for them.
-            pass
 
     def release_delayed(self) -> None:
         if not self.delayed:
@@ -187,9 +184,7 @@ class HilRun:
     # -- receiving -----------------------------------------------------------------------------
     def _on_telemetry(self, name: str, cycle: int, values: dict[str, float]) -> None:
         t = self.cycle_t.get(cycle)
-        if t is not None and self.t_track0 is not None and t >= self.t_track0 - 0.1:
-            self.log.add_telemetry(name, t, values)
-        elif t is not None:
+        if t is not None:
             self.log.add_telemetry(name, t, values)
 
     def handle(self, msg: can.Message) -> None:
@@ -204,8 +199,9 @@ class HilRun:
             else:
                 self.stats.e2e_errors[f"MotorStatus{i}"] += 1
             return
-        if self.motors is not None and self.motors.on_frame(msg, self.t):
-            pass  # the drivers took the ThrusterCmd; the board view decodes it too
+        if self.motors is not None:
+            # The emulated drivers share the host's bus connection: they see what it receives.
+            self.motors.on_frame(msg, self.t)
         before = self.board.cycles
         try:
             name = self.board.on_frame(fid, data, self.t)
@@ -357,6 +353,7 @@ class HilRun:
     def send_heartbeat(self, state: int = HOST_RUNNING) -> None:
         if self.hb_stopped_at is not None:
             return
+        self.hb_last_sent = self.t
         self.send("HostHeartbeat", {"HostState": state,
                                     "HostUptime": int(self.t * 1000.0) & 0xFFFFFFFF})
 
@@ -367,6 +364,8 @@ class HilRun:
             f.done = True
             if f.kind == "heartbeat_stop":
                 self.hb_stopped_at = self.t
+                self.hb_stop_metrics["hb_stop_t"] = self.t
+                self.hb_stop_metrics["hb_last_sent_t"] = self.hb_last_sent
                 self.events.add(self.t, "inject", "heartbeat_stop")
             elif f.kind == "freeze":
                 self.sensors.freeze(f.arg)

@@ -1,0 +1,161 @@
+"""End to end: rov-hil against the real board app (build/native/bin/rov_board, or $ROV_BOARD)
+over SLCAN on a pty, lockstep, emulated motor drivers; compared with rov_sil.
+
+Metrics compared with the SIL (same scenario, seed, duration), within 10 %: the tracking and
+navigation metrics (iae_*, mse_*, max_err_pos, nav_rmse_pos) and tv_volts. Not compared:
+``rmse_pos`` (null for runs shorter than 20 s, in both), ``hf_power_frac`` and
+``reversals_per_10s``: they measure the small, noise-driven part of the voltages (spectrum
+above 2 Hz; a handful of motor reversals in 10 s, one more or less is 12 %), and the HIL
+voltages carry the 10 mV quantisation of ThrusterCmd and a start 2 cycles after the SIL's
+(the board reports INS alignment in its 10 Hz heartbeat), so the same noise samples meet a
+slightly shifted trajectory. ``saturation_frac`` must agree to 0.01 absolute (0 here).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rovhil.runlog import load_run
+
+REPO = Path(__file__).resolve().parents[2]
+BOARD = Path(os.environ.get("ROV_BOARD", REPO / "build" / "native" / "bin" / "rov_board"))
+DURATION = 10.0
+SEED = 1
+COMPARED = ("iae_x", "iae_y", "iae_z", "iae_psi", "mse_x", "mse_y", "mse_z", "mse_psi",
+            "max_err_pos", "nav_rmse_pos", "tv_volts")
+
+pytestmark = pytest.mark.skipif(
+    not BOARD.is_file(),
+    reason=f"{BOARD} is missing (the board app; `make native` builds it): end-to-end HIL "
+    "tests need it",
+)
+
+
+def rov_hil(out: Path, *extra: str, controller: str = "hsmc", duration: float = DURATION,
+            timeout: float = 120.0) -> dict:
+    cmd = [sys.executable, "-m", "rovhil.hil.cli", "run", "--interface", "slcan",
+           "--spawn-board", "--board-exe", str(BOARD), "--emulate", "motors", "--lockstep",
+           "--scenario", "paper_helix", "--controller", controller, "--duration", str(duration),
+           "--seed", str(SEED), "--out", str(out), "--quiet", *extra]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    assert p.returncode == 0, p.stderr
+    return json.loads((out / "metrics.json").read_text())
+
+
+def sil(rov_sil: Path, out: Path, controller: str) -> dict:
+    subprocess.run([str(rov_sil), "--scenario", "paper_helix", "--controller", controller,
+                    "--seed", str(SEED), "--duration", str(DURATION), "--out", str(out)],
+                   check=True, capture_output=True, timeout=120)
+    return json.loads((out / "metrics.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory, rov_sil: Path) -> dict[str, dict]:
+    d = tmp_path_factory.mktemp("hil_e2e")
+    out: dict[str, dict] = {}
+    for c in ("hsmc", "pid"):
+        out[f"sil_{c}"] = sil(rov_sil, d / f"sil_{c}", c)
+        out[f"hil_{c}"] = rov_hil(d / f"hil_{c}", controller=c)
+        out[f"dir_{c}"] = {"path": d / f"hil_{c}"}
+    return out
+
+
+@pytest.mark.parametrize("controller", ["hsmc", "pid"])
+def test_lockstep_metrics_within_10_percent_of_sil(runs: dict, controller: str) -> None:
+    s, h = runs[f"sil_{controller}"], runs[f"hil_{controller}"]
+    assert h["sim_s"] == pytest.approx(s["sim_s"], abs=1e-9)
+    bad = {k: (s[k], h[k]) for k in COMPARED if abs(h[k] - s[k]) > 0.10 * abs(s[k])}
+    assert not bad, f"HIL vs SIL beyond 10 %: {bad}"
+    assert abs(h["saturation_frac"] - s["saturation_frac"]) <= 0.01
+    assert h["nan_outputs"] == 0 and h["e2e_errors"] == 0 and h["tick_timeouts"] == 0
+    assert h["board_final_mode"] == "DISARMED" and h["board_final_enable"] is False
+    assert 0.15 < h["bus_load"] < 0.35
+
+
+def test_hsmc_versus_pid_ranks_as_in_sil(runs: dict) -> None:
+    # Where the SIL separates the two controllers clearly (> 5 % in an IAE), HIL must agree.
+    checked = 0
+    for k in ("iae_x", "iae_y", "iae_z", "iae_psi"):
+        s_h, s_p = runs["sil_hsmc"][k], runs["sil_pid"][k]
+        if abs(s_h - s_p) > 0.05 * 0.5 * (s_h + s_p):
+            checked += 1
+            assert (runs["hil_hsmc"][k] < runs["hil_pid"][k]) == (s_h < s_p), k
+    sum_s = {c: sum(runs[f"sil_{c}"][f"iae_{a}"] for a in "xyz") for c in ("hsmc", "pid")}
+    sum_h = {c: sum(runs[f"hil_{c}"][f"iae_{a}"] for a in "xyz") for c in ("hsmc", "pid")}
+    if abs(sum_s["hsmc"] - sum_s["pid"]) > 0.02 * sum_s["pid"]:
+        assert (sum_h["hsmc"] < sum_h["pid"]) == (sum_s["hsmc"] < sum_s["pid"])
+
+
+def test_log_has_the_sil_columns_and_the_telemetry(runs: dict) -> None:
+    log = load_run(runs["dir_hsmc"]["path"])
+    assert log.n == int(DURATION * 200)
+    for c in ("x_hat", "y_hat", "psi_hat", "x_d", "z_d", "psi_d", "sr_x", "volt_1", "speed_1"):
+        assert np.all(np.isfinite(log[c])), c
+    assert np.max(np.abs(log["x_hat"] - log["x"])) < 0.1
+
+
+def test_heartbeat_stop_fails_safe_within_100_ms(tmp_path: Path) -> None:
+    m = rov_hil(tmp_path / "hb", "--inject", "heartbeat_stop=6", duration=6.0)
+    assert m["failsafe_cause"] == "HOST_HEARTBEAT_TIMEOUT"
+    # From the first heartbeat not sent: 0 V commands and the FAILSAFE status both within
+    # 100 ms of host (plant) time.
+    assert m["hb_stop_to_zero_cmd_s"] <= 0.100 + 1e-9
+    assert m["hb_stop_to_failsafe_s"] <= 0.100 + 1e-9
+    log = load_run(tmp_path / "hb")
+    late = log.t >= m["hb_stop_t"] + m["hb_stop_to_zero_cmd_s"]
+    assert np.any(late)
+    assert np.all(log["volt_1"][late] == 0.0) and np.all(log["enable"][late] == 0)
+    assert np.all(log["board_mode"][log.t >= m["hb_stop_t"] + 0.1] == 4)
+
+
+def test_ten_percent_frame_loss_completes_with_bounded_error(tmp_path: Path, runs: dict) -> None:
+    m = rov_hil(tmp_path / "drop", "--inject", "drop=0.1")
+    assert m["log_rows"] == int(DURATION * 200) and m["error"] is None
+    sent = sum(v for k, v in m["bus_frames_per_s"].items() if k.split()[1].startswith("Hil")
+               and k.split()[1] != "HilTick") * m["bus_elapsed_s"]
+    assert m["inject_dropped"] / (sent + m["inject_dropped"]) == pytest.approx(0.1, abs=0.02)
+    assert m["board_final_mode"] == "DISARMED"
+    ref = runs["sil_hsmc"]
+    assert m["max_err_pos"] < 2.0 * ref["max_err_pos"]
+    assert m["iae_x"] < 1.5 * ref["iae_x"] and m["iae_y"] < 1.5 * ref["iae_y"]
+
+
+def test_sigint_mid_run_leaves_a_complete_log_and_a_disarmed_board(tmp_path: Path) -> None:
+    out = tmp_path / "int"
+    cmd = [sys.executable, "-m", "rovhil.hil.cli", "run", "--interface", "slcan",
+           "--spawn-board", "--board-exe", str(BOARD), "--emulate", "motors", "--lockstep",
+           "--scenario", "paper_helix", "--duration", "300", "--out", str(out), "--quiet"]
+    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            log = out / "log.csv"
+            if log.exists() and log.read_text().count("\n") > 400:
+                break
+            time.sleep(0.1)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 130, err
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["interrupted"] and m["board_final_mode"] == "DISARMED"
+    assert m["board_final_enable"] is False
+    log = load_run(out)
+    assert log.n == m["log_rows"] > 400
+    assert np.all(np.isfinite(log["x_hat"])) and np.all(np.diff(log.t) > 0)
+    events = (out / "events.csv").read_text()
+    assert "stop requested" in events and "DISARM sent" in events
+    board_log = (out / "board.log").read_text()
+    assert "mode DISARMED" in board_log.split("mode TRACKING")[-1]
+    assert "exit (signal)" in board_log
