@@ -13,8 +13,11 @@
  */
 #include <math.h>
 #include <stdint.h>
+#include <stdbool.h>
 #include <stdio.h>
+#include <stdlib.h>
 
+#include "bench_fixtures.h"
 #include "math/kin6.h"
 #include "math/matn.h"
 #include "stm32f405_regs.h"
@@ -87,6 +90,15 @@ __attribute__((noipa)) static void calib_loop(uint32_t n)
 __attribute__((noipa)) static void empty_call(void)
 {
     __asm volatile("" ::: "memory");
+}
+
+/* A fixture that could not be set up: the run fails (no figure is better than a wrong one). */
+static void bench_require(bool ok)
+{
+    if (!ok) {
+        printf("bench_m4: fixture set-up failed\n");
+        exit(3);
+    }
 }
 
 typedef void (*bench_fn)(void);
