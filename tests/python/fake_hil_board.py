@@ -12,6 +12,7 @@ depth and heading: enough to exercise the host, nothing more.
 from __future__ import annotations
 
 import threading
+import time
 from typing import Any
 
 import can
@@ -25,7 +26,8 @@ SENSORS = {"HilImuAccel", "HilImuGyro", "HilDvl", "HilDepth", "HilHeading"}
 
 
 class FakeBoard(threading.Thread):
-    def __init__(self, channel: str, align_s: float = 0.5, volts: float = 6.0) -> None:
+    def __init__(self, channel: str, align_s: float = 0.5, volts: float = 6.0,
+                 realtime: bool = False) -> None:
         super().__init__(daemon=True)
         self.bus = can.Bus(interface="virtual", channel=channel)
         self.align_s = align_s
@@ -49,10 +51,17 @@ class FakeBoard(threading.Thread):
         self.ticks = 0
         self.received: dict[str, int] = {}
         self.stop_flag = threading.Event()
+        self.realtime = realtime  # cycles on its own 200 Hz clock instead of HilTick
 
     def run(self) -> None:
+        t0 = time.monotonic()
+        k = 0
         while not self.stop_flag.is_set():
-            msg = self.bus.recv(0.05)
+            if self.realtime:
+                while time.monotonic() - t0 >= k / 200.0:
+                    self.cycle(k)
+                    k += 1
+            msg = self.bus.recv(0.001 if self.realtime else 0.05)
             if msg is None:
                 continue
             name = self.ids.get(msg.arbitration_id)
@@ -65,7 +74,8 @@ class FakeBoard(threading.Thread):
             self.received[name] = self.received.get(name, 0) + 1
             sig = protocol.decode(name, bytes(msg.data))
             if name == "HilTick":
-                self.cycle(int(sig["TickCounter"]))
+                if not self.realtime:
+                    self.cycle(int(sig["TickCounter"]))
             else:
                 self.pending.append((name, sig))
 

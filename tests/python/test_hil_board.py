@@ -159,3 +159,20 @@ def test_sigint_mid_run_leaves_a_complete_log_and_a_disarmed_board(tmp_path: Pat
     board_log = (out / "board.log").read_text()
     assert "mode DISARMED" in board_log.split("mode TRACKING")[-1]
     assert "exit (signal)" in board_log
+
+
+def test_realtime_run_against_the_board(tmp_path: Path) -> None:
+    # The board on its own 200 Hz clock, the host on a 1 ms schedule: no agreement with the
+    # SIL is asked (timing depends on the machine's load), only a clean, sane run.
+    out = tmp_path / "rt"
+    cmd = [sys.executable, "-m", "rovhil.hil.cli", "run", "--interface", "slcan",
+           "--spawn-board", "--board-exe", str(BOARD), "--emulate", "motors",
+           "--scenario", "paper_helix", "--duration", "3", "--seed", str(SEED),
+           "--out", str(out), "--quiet"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["mode"] == "hil-realtime" and m["board_final_mode"] == "DISARMED"
+    assert m["loop_jitter_p99_us"] is not None and m["loop_overruns"] >= 0
+    assert 0.8 * 600 <= m["log_rows"] <= 1.1 * 600
+    assert m["max_err_pos"] < 0.2 and m["nan_outputs"] == 0

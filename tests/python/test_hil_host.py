@@ -313,3 +313,30 @@ def test_stop_request_disarms_and_leaves_a_complete_log(tmp_path: Path) -> None:
     assert m["board_final_mode"] == "DISARMED" and fb.mode == 0
     log = load_run(tmp_path / "stop")
     assert log.n == 100 and np.all(np.isfinite(log["x_hat"]))
+
+
+def test_realtime_run_holds_the_schedule_and_records_timing(tmp_path: Path) -> None:
+    ch = f"hil-rt-{uuid.uuid4().hex[:8]}"
+    fb = FakeBoard(ch, realtime=True)
+    fb.start()
+    bus = can.Bus(interface="virtual", channel=ch)
+    sc = load_scenario("paper_helix", ["sil.duration_s=1.5"])
+    cfg = RunConfig(scenario=sc, out_dir=tmp_path / "rt", lockstep=False, seed=1,
+                    param_ids={k: (3, i) for i, k in enumerate(sc.firmware)}, quiet=True,
+                    heartbeat_hz=20.0)
+    try:
+        m = HilRun(cfg, bus).run()
+    finally:
+        fb.stop()
+        bus.shutdown()
+    assert m["mode"] == "hil-realtime" and m["error"] is None
+    # Plant time kept up with the wall clock: the run took about its simulated time.
+    assert m["rt_factor"] == pytest.approx(1.0, abs=0.25)
+    assert m["loop_jitter_p50_us"] is not None and m["loop_jitter_p50_us"] >= 0.0
+    assert m["loop_jitter_p99_us"] >= m["loop_jitter_p50_us"]
+    assert isinstance(m["loop_overruns"], int)
+    # One row per board cycle (200 Hz of wall time) for 1.5 s, give or take scheduling.
+    assert 0.8 * 300 <= m["log_rows"] <= 1.1 * 300
+    assert m["board_final_mode"] == "DISARMED"
+    log = load_run(tmp_path / "rt")
+    assert np.all(np.diff(log.t) > 0)

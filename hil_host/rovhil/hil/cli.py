@@ -82,6 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="do not send the scenario's firmware parameters (board keeps its own)")
     r.add_argument("--tick-timeout", type=float, default=1.0,
                    help="lockstep: wait this long for each ThrusterCmd, s (default 1)")
+    r.add_argument("--heartbeat-hz", type=float,
+                   help="HostHeartbeat rate (default 10 in lockstep, the contract's rate; 20 in "
+                   "real time, so one late or lost heartbeat does not trip the board's 100 ms "
+                   "time-out)")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap
 
@@ -91,7 +95,8 @@ def _open_bus(interface: str, channel: str | None, bitrate: int) -> can.BusABC:
     if channel is not None:
         kw["channel"] = channel
     if interface == "slcan":
-        kw.update(bitrate=bitrate, sleep_after_open=0)
+        # timeout 0: non-blocking serial reads (the host waits in select(), see loop.pump)
+        kw.update(bitrate=bitrate, sleep_after_open=0, timeout=0.0)
     elif interface != "virtual":
         kw["bitrate"] = bitrate
     return can.Bus(**kw)
@@ -147,6 +152,7 @@ def cmd_run(a: argparse.Namespace) -> int:
             seed=a.seed, emulate_motors=emulate, faults=faults,
             send_params=not (a.no_params or a.spawn_board), start=a.start,
             tick_timeout_s=a.tick_timeout, quiet=a.quiet, extra_metrics=extra,
+            heartbeat_hz=a.heartbeat_hz or (10.0 if a.lockstep else 20.0),
         )
         run = HilRun(cfg, bus, stop_requested=lambda: stop["n"] > 0)
         m = run.run()

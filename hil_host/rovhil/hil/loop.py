@@ -27,6 +27,7 @@ DISARMED with Enable = 0 before it closes the log.
 from __future__ import annotations
 
 import math
+import select
 import struct
 import sys
 import time
@@ -67,7 +68,7 @@ class RunConfig:
     send_params: bool = True  # ParamSet the scenario's firmware parameters before arming
     start: str = "mode"  # "mode": ModeCmd TRACKING; "traj": TrajStart from traj.* params
     tick_timeout_s: float = 1.0
-    heartbeat_hz: float = 10.0
+    heartbeat_hz: float = 10.0  # the contract's 10 Hz; real time: see cli --heartbeat-hz
     telemetry_decim: int = 4  # board contract: Nav*, Ctrl* when TickCounter % 4 == 0
     heartbeat_decim: int = 20  # BoardHeartbeat when TickCounter % 20 == 0
     param_ids: dict[str, tuple[int, int]] | None = None
@@ -110,6 +111,10 @@ class HilRun:
                          for i in range(1, 5)}
         self.motor_ids = {protocol.message(f"MotorStatus{i}").frame_id: i for i in range(1, 5)}
         self.speeds_meas = [0.0, 0.0, 0.0, 0.0]
+        try:
+            self._fd: int | None = bus.fileno()
+        except (NotImplementedError, AttributeError, OSError, ValueError):
+            self._fd = None
         self.delayed: list[tuple[float, str, can.Message]] = []
         self.cycle_t: dict[int, float] = {}
         self.t = 0.0
@@ -246,8 +251,18 @@ class HilRun:
             self.prev_enable = cmd.enable
 
     def pump(self, timeout: float) -> bool:
-        """Receives and handles one frame (waiting up to timeout); False if none came."""
-        msg = self.bus.recv(timeout)
+        """Receives and handles one frame (waiting up to timeout); False if none came.
+
+        With a bus that has a file descriptor (slcan, socketcan) the wait is a select() and the
+        read is non-blocking: python-can's slcan reads byte by byte with the serial timeout,
+        which would make every empty poll cost up to 1 ms."""
+        msg = self.bus.recv(0.0)
+        if msg is None and timeout > 0.0:
+            if self._fd is not None:
+                select.select([self._fd], [], [], timeout)
+                msg = self.bus.recv(0.0)
+            else:
+                msg = self.bus.recv(timeout)
         if msg is None:
             return False
         self.handle(msg)
@@ -521,6 +536,7 @@ class HilRun:
         t0 = time.monotonic_ns()
         n = 0
         last_cycles = self.board.cycles
+        hb_wall = -1e9
         mask, s = self.plant.poll_sensors()
         for _, f in self.sensors.frames(mask, s):
             self.send_frame(protocol.message(f.arbitration_id).name, f)
@@ -556,12 +572,16 @@ class HilRun:
                     if self.t > self._give_up_t():
                         raise HilError(f"the board never started tracking within {self.t:.0f} s")
                     self.sequence()
-                if self.heartbeat_due():
-                    self.send_heartbeat()
                 if self.motors is not None:
                     for f in self.motors.status_frames():
                         self.send_frame(protocol.message(f.arbitration_id).name, f)
                 self.progress()
+            # Heartbeat on the wall clock: if the loop falls behind, plant time lags, but the
+            # board's time-out runs on its own clock.
+            wall = time.monotonic()
+            if wall - hb_wall >= 1.0 / self.cfg.heartbeat_hz:
+                hb_wall = wall
+                self.send_heartbeat()
             self.release_delayed()
             speeds = (self.motors.step(self.dt, self.t) if self.motors is not None
                       else self.speeds_meas)
