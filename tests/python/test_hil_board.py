@@ -176,3 +176,16 @@ def test_realtime_run_against_the_board(tmp_path: Path) -> None:
     assert m["loop_jitter_p99_us"] is not None and m["loop_overruns"] >= 0
     assert 0.8 * 600 <= m["log_rows"] <= 1.1 * 600
     assert m["max_err_pos"] < 0.2 and m["nan_outputs"] == 0
+
+
+def test_paramset_path_equals_board_arguments(tmp_path: Path) -> None:
+    # The scenario's firmware parameters (and an override) sent as ParamSet frames while
+    # DISARMED give the same run, byte for byte, as the same values given to rov_board --set;
+    # without them (--params none) the override is missing and the run differs.
+    logs = {}
+    for how in ("can", "args", "none"):
+        rov_hil(tmp_path / how, "--params", how, "--set", "hsmc.kd.x=400", duration=3.0)
+        logs[how] = (tmp_path / how / "log.csv").read_bytes()
+    assert logs["can"] == logs["args"]
+    assert logs["can"] != logs["none"]
+    assert "parameters set by ParamSet, all confirmed" in (tmp_path / "can" / "events.csv").read_text()

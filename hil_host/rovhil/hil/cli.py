@@ -13,7 +13,8 @@ import can
 from rovhil.hil import inject
 from rovhil.hil.board_proc import DEFAULT_BOARD, BoardProcess, BoardProcessError, wait_for_path
 from rovhil.hil.loop import HilError, HilRun, RunConfig
-from rovhil.hil.scenario import CONTROLLERS, ScenarioError, builtin_names, load_scenario
+from rovhil.hil.scenario import (CONTROLLERS, ScenarioError, builtin_names, firmware_param_ids,
+                                 load_scenario)
 
 EPILOG = """\
 examples:
@@ -78,8 +79,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--start", choices=["mode", "traj"], default="mode",
                    help="start tracking with ModeCmd TRACKING (configured trajectory, default) "
                    "or TrajStart (helix parameters from the scenario)")
-    r.add_argument("--no-params", action="store_true",
-                   help="do not send the scenario's firmware parameters (board keeps its own)")
+    r.add_argument("--params", choices=["auto", "can", "args", "none"], default="auto",
+                   help="how the scenario's firmware parameters reach the board: can = ParamSet "
+                   "frames before arming (each checked against its ParamValue reply), args = "
+                   "--set on the spawned rov_board, none = the board keeps its own; auto (default)"
+                   " = args with --spawn-board, else can")
     r.add_argument("--tick-timeout", type=float, default=1.0,
                    help="lockstep: wait this long for each ThrusterCmd, s (default 1)")
     r.add_argument("--heartbeat-hz", type=float,
@@ -128,6 +132,10 @@ def cmd_run(a: argparse.Namespace) -> int:
         else:
             raise KeyboardInterrupt
 
+    params = a.params if a.params != "auto" else ("args" if a.spawn_board else "can")
+    if params == "args" and not a.spawn_board:
+        print("rov-hil: --params args needs --spawn-board", file=sys.stderr)
+        return 2
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     board: BoardProcess | None = None
     bus: can.BusABC | None = None
@@ -138,7 +146,7 @@ def cmd_run(a: argparse.Namespace) -> int:
             args = ["--controller", a.controller]
             if a.lockstep:
                 args.insert(0, "--lockstep")
-            if not a.no_params:
+            if params == "args":
                 for k, v in sc.firmware.items():
                     args += ["--set", f"{k}={v:.9g}"]
             board = BoardProcess(a.board_exe, args, log_path=a.out / "board.log")
@@ -147,10 +155,13 @@ def cmd_run(a: argparse.Namespace) -> int:
             extra["board_cmdline"] = " ".join(board.cmdline)
         extra["channel"] = channel
         bus = _open_bus(a.interface, channel, a.bitrate)
-        cfg = RunConfig(
+        param_ids = None
+        if params == "can" and sc.firmware:
+            param_ids = firmware_param_ids(a.board_exe if a.board_exe.exists() else None)
+        cfg = RunConfig(param_ids=param_ids, 
             scenario=sc, controller=a.controller, out_dir=a.out, lockstep=a.lockstep,
             seed=a.seed, emulate_motors=emulate, faults=faults,
-            send_params=not (a.no_params or a.spawn_board), start=a.start,
+            send_params=params == "can", start=a.start,
             tick_timeout_s=a.tick_timeout, quiet=a.quiet, extra_metrics=extra,
             heartbeat_hz=a.heartbeat_hz or (10.0 if a.lockstep else 20.0),
         )

@@ -299,6 +299,8 @@ class HilRun:
                                f"index {key[1]}) within 1 s")
         if not self.params_pending and not self.params_inflight:
             self.params_done = True
+            self.events.add(self.t, "host", f"{len(self.cfg.scenario.firmware)} parameters set "
+                            "by ParamSet, all confirmed by ParamValue")
 
     def _on_param_value(self, r: dict[str, Any]) -> None:
         key = (int(r["Table"]), int(r["Index"]))

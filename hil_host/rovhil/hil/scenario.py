@@ -129,21 +129,37 @@ def load_scenario(name_or_file: str, sets: Iterable[str] = ()) -> Scenario:
     return sc
 
 
-def firmware_param_ids(rov_sil: Path | None = None) -> dict[str, tuple[int, int]]:
-    """name -> (ParamSet.Table, Index) from ``rov_sil --list-params``.
+def firmware_param_ids(board: Path | None = None, rov_sil: Path | None = None
+                       ) -> dict[str, tuple[int, int]]:
+    """name -> (ParamSet.Table, Index).
 
-    The list prints each firmware table in ``param_desc`` order, so a parameter's index is its
-    position among the names of its section. The board answers each ParamSet with ParamValue,
-    and the host checks the value it echoes, so a wrong guess here cannot pass silently.
+    From ``rov_board --list-params`` ("table index name value unit min max", the board's own
+    table) when the board app is built, else from ``rov_sil --list-params``, whose firmware
+    lines come in ``app_param_info`` order: index = position among the names of the same
+    section (the rule of ``node_param_lookup``). Either way the board's ParamValue reply echoes
+    the value it now holds and the host checks it, so a wrong id cannot pass silently.
     """
-    exe = rov_sil or REPO_ROOT / "build" / "native" / "bin" / "rov_sil"
+    bin_dir = REPO_ROOT / "build" / "native" / "bin"
+    board = board or bin_dir / "rov_board"
+    if board.exists():
+        out = subprocess.run([str(board), "--list-params"], check=True, capture_output=True,
+                             text=True).stdout
+        ids: dict[str, tuple[int, int]] = {}
+        for line in out.splitlines():
+            f = line.split()
+            if len(f) >= 3 and f[0].isdigit() and f[1].isdigit():
+                ids[f[2]] = (int(f[0]), int(f[1]))
+        if ids:
+            return ids
+    exe = rov_sil or bin_dir / "rov_sil"
     if not exe.exists():
-        raise ScenarioError(f"{exe} not found: needed to map parameter names to ParamSet ids")
+        raise ScenarioError(f"neither {board} nor {exe} found: needed to map parameter names "
+                            "to ParamSet ids (make native)")
     out = subprocess.run(
         [str(exe), "--scenario", "paper_helix", "--controller", "hsmc", "--list-params"],
         check=True, capture_output=True, text=True,
     ).stdout
-    ids: dict[str, tuple[int, int]] = {}
+    ids = {}
     count: dict[str, int] = {}
     for line in out.splitlines():
         if not line or line.startswith("#"):
