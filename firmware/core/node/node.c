@@ -69,10 +69,14 @@ static bool all_finite(const float *v, size_t k)
     return true;
 }
 
+/* Float rounding margin of the time-outs: ages are differences of float times (t = k / 200
+ * in lockstep), so exactly 100 ms can come out a few ulp above 0.1 s. Well below one cycle. */
+#define NODE_TIME_EPS_S 1e-3f
+
 /* Fresh when seen and at most timeout old; NaN ages (non-finite clocks) are stale. */
 static bool fresh(bool have, float t_last, float now, float timeout)
 {
-    return have && (now - t_last) <= timeout;
+    return have && (now - t_last) <= timeout + NODE_TIME_EPS_S;
 }
 
 static int rx_index(uint32_t id)
