@@ -9,6 +9,7 @@ ticks with TickCounter % 4 == 0, then ParamValue replies.
 
 from __future__ import annotations
 
+import os
 import pathlib
 import re
 import signal
@@ -24,7 +25,8 @@ import pytest
 from rovhil import protocol
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-ROV_BOARD = REPO / "build" / "native" / "bin" / "rov_board"
+# $ROV_BOARD runs the tests against another build (e.g. build/native-asan/bin/rov_board).
+ROV_BOARD = pathlib.Path(os.environ.get("ROV_BOARD", REPO / "build" / "native" / "bin" / "rov_board"))
 
 TELEMETRY = ["NavPosition", "NavAttitude", "NavVelocity", "CtrlTrackErr", "CtrlSurface"]
 
@@ -103,10 +105,12 @@ class Host:
 
     def send(self, name: str, signals: dict[str, float], *, corrupt: bool = False) -> None:
         sender = self.senders.setdefault(name, protocol.E2ESender(name))
-        data = bytearray(sender.protect(signals))
+        msg = protocol.message(name)
+        full = {sig.name: 0 for sig in msg.signals}  # unnamed signals are 0
+        full.update(signals)
+        data = bytearray(sender.protect(full))
         if corrupt:
             data[0] ^= 0x5A
-        msg = protocol.message(name)
         self.bus.send(can.Message(arbitration_id=msg.frame_id, data=bytes(data),
                                   is_extended_id=False))
 
@@ -349,6 +353,82 @@ def test_socketcan_vcan_heartbeat(rov_board: pathlib.Path) -> None:
         frames = host.step()
         assert decode(frames[0])[0] == "ThrusterCmd"
         assert decode(frames[1])[0] == "BoardHeartbeat"
+    finally:
+        bus.shutdown()
+        board.stop()
+
+
+def test_lockstep_session_align_arm_track_then_heartbeat_failsafe(rov_board: pathlib.Path) -> None:
+    """The HIL host's start sequence against the real board: sensors and emulated motor
+    drivers every tick, ARM + ModeCmd TRACKING once the heartbeat says ready; then the host
+    heartbeat stops and the board must drop to 0 V within the 100 ms limit (cause 1)."""
+    board = Board(rov_board, "--slcan", "pty", "--lockstep", "--set", "app.align_s=0.2",
+                  "--set", "ins.align_samples=40", wait_for=r"^rov_board: slcan pty (/dev/\S+)$")
+    bus = can.Bus(interface="slcan", channel=board.match.group(1), sleep_after_open=0)
+    try:
+        host = Host(bus)
+        hb_every = 20
+
+        def tick(heartbeat: bool, extra: tuple[tuple[str, dict], ...] = ()) -> tuple[dict, dict | None]:
+            k = host.tick
+            host.send("HilImuAccel", {"Valid": 1, "AccZ": -9.81})
+            host.send("HilImuGyro", {"Valid": 1})
+            if k % 20 == 0:
+                host.send("HilDvl", {"Valid": 1})
+                host.send("HilHeading", {"Valid": 1, "Heading": 0.3})
+            if k % 10 == 0:
+                host.send("HilDepth", {"Valid": 1, "Depth": 2.0})
+            for name, sig in extra:
+                host.send(name, sig)
+            frames = host.step(heartbeat=heartbeat and k % hb_every == 0)
+            for i in range(1, 5):  # the emulated drivers answer the ThrusterCmd
+                host.send(f"MotorStatus{i}", {"Index": i})
+            hb = decode(frames[1])[1] if k % 20 == 0 else None
+            return decode(frames[0])[1], hb
+
+        ready_at = None
+        for _ in range(400):
+            cmd, hb = tick(True)
+            assert cmd["Enable"] == 0
+            if hb is not None and all(hb[b] for b in ("InsOk", "SensorsOk", "HostOk", "MotorsOk")):
+                ready_at = host.tick
+                break
+        assert ready_at is not None, "the board never reported ready to arm"
+        cmd, _ = tick(True, (("ArmCmd", {"ArmRequest": 1}), ("ModeCmd", {"RequestedMode": 2})))
+        assert cmd["Enable"] == 1, "ARM + TRACKING in one tick start tracking at that tick"
+        for _ in range(40):
+            cmd, hb = tick(True)
+            assert cmd["Enable"] == 1
+            if hb is not None:
+                assert hb["Mode"] == 2 and hb["Cause"] == 0
+        while host.tick % hb_every:
+            tick(True)
+        last_hb_tick = host.tick
+        tick(True)  # the last heartbeat goes with this tick
+        failsafe_tick = None
+        for _ in range(40):
+            k = host.tick
+            cmd, hb = tick(False)
+            if cmd["Enable"] == 0:
+                failsafe_tick = k
+                assert [cmd[f"T{i}_Voltage"] for i in range(1, 5)] == [0, 0, 0, 0]
+                break
+        assert failsafe_tick == last_hb_tick + 21, "100 ms = 20 ticks allowed, not 21"
+        while True:
+            _, hb = tick(False)
+            if hb is not None:
+                break
+        assert hb["Mode"] == 4 and hb["Cause"] == 1 and hb["HostOk"] == 0
+        # latched: a heartbeat again does not leave FAILSAFE; DISARM does
+        for _ in range(25):
+            cmd, hb = tick(True)
+            assert cmd["Enable"] == 0
+        cmd, _ = tick(True, (("ArmCmd", {"ArmRequest": 0}),))
+        while True:
+            _, hb = tick(True)
+            if hb is not None:
+                break
+        assert hb["Mode"] == 0 and hb["Cause"] == 1, "cause reported until the next ARM"
     finally:
         bus.shutdown()
         board.stop()
