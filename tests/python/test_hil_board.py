@@ -81,18 +81,29 @@ def test_lockstep_metrics_within_10_percent_of_sil(runs: dict, controller: str) 
     assert 0.15 < h["bus_load"] < 0.35
 
 
+def test_status_frame_speeds_also_within_10_percent(runs: dict, tmp_path: Path) -> None:
+    # The plant stepped with the Speed of the MotorStatus frames (200 Hz, 1e-3 V_tach), the
+    # data path of a real rig, instead of the emulated drivers' 1 kHz speeds.
+    h = rov_hil(tmp_path / "status", "--speeds-from", "status")
+    s = runs["sil_hsmc"]
+    bad = {k: (s[k], h[k]) for k in COMPARED if abs(h[k] - s[k]) > 0.10 * abs(s[k])}
+    assert not bad, f"HIL vs SIL beyond 10 %: {bad}"
+
+
 def test_hsmc_versus_pid_ranks_as_in_sil(runs: dict) -> None:
-    # Where the SIL separates the two controllers clearly (> 5 % in an IAE), HIL must agree.
-    checked = 0
+    # Eq. 46 per axis, Lambda(HSMC, PID) in %: HIL within 5 points of SIL's; where the SIL
+    # separates the controllers clearly (|Lambda| > 5 %), HIL ranks them the same way. (With
+    # the default gains, 10 s of paper_helix, the SIL has them within about 5 %: no clear
+    # winner, and HIL must then not invent one.)
+    def lam(a: float, b: float) -> float:
+        return (a - b) / (0.5 * (a + b)) * 100.0
+
     for k in ("iae_x", "iae_y", "iae_z", "iae_psi"):
-        s_h, s_p = runs["sil_hsmc"][k], runs["sil_pid"][k]
-        if abs(s_h - s_p) > 0.05 * 0.5 * (s_h + s_p):
-            checked += 1
-            assert (runs["hil_hsmc"][k] < runs["hil_pid"][k]) == (s_h < s_p), k
-    sum_s = {c: sum(runs[f"sil_{c}"][f"iae_{a}"] for a in "xyz") for c in ("hsmc", "pid")}
-    sum_h = {c: sum(runs[f"hil_{c}"][f"iae_{a}"] for a in "xyz") for c in ("hsmc", "pid")}
-    if abs(sum_s["hsmc"] - sum_s["pid"]) > 0.02 * sum_s["pid"]:
-        assert (sum_h["hsmc"] < sum_h["pid"]) == (sum_s["hsmc"] < sum_s["pid"])
+        ls = lam(runs["sil_hsmc"][k], runs["sil_pid"][k])
+        lh = lam(runs["hil_hsmc"][k], runs["hil_pid"][k])
+        assert abs(lh - ls) <= 5.0, (k, ls, lh)
+        if abs(ls) > 5.0:
+            assert (lh < 0) == (ls < 0), (k, ls, lh)
 
 
 def test_log_has_the_sil_columns_and_the_telemetry(runs: dict) -> None:

@@ -71,6 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--inject", action="append", default=[], metavar="SPEC", help=INJECT_HELP)
     r.add_argument("--emulate", action="append", default=[], choices=["motors"],
                    help="emulate devices on the bus: 'motors' = the four motor drivers")
+    r.add_argument("--speeds-from", choices=["model", "status"], default="model",
+                   help="with --emulate motors, what the plant is stepped with: the drivers' "
+                   "speeds per 1 ms step (model, default) or the Speed of their MotorStatus "
+                   "frames, 200 Hz (status: exactly what a real rig gives the host)")
     r.add_argument("--spawn-board", action="store_true",
                    help="start rov_board --slcan pty [--lockstep] and connect to it")
     r.add_argument("--board-exe", type=Path, default=DEFAULT_BOARD,
@@ -163,6 +167,7 @@ def cmd_run(a: argparse.Namespace) -> int:
             seed=a.seed, emulate_motors=emulate, faults=faults,
             send_params=params == "can", start=a.start,
             tick_timeout_s=a.tick_timeout, quiet=a.quiet, extra_metrics=extra,
+            speeds_from=a.speeds_from,
             heartbeat_hz=a.heartbeat_hz or (10.0 if a.lockstep else 20.0),
         )
         run = HilRun(cfg, bus, stop_requested=lambda: stop["n"] > 0)

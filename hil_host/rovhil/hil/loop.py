@@ -69,6 +69,8 @@ class RunConfig:
     start: str = "mode"  # "mode": ModeCmd TRACKING; "traj": TrajStart from traj.* params
     tick_timeout_s: float = 1.0
     heartbeat_hz: float = 10.0  # the contract's 10 Hz; real time: see cli --heartbeat-hz
+    speeds_from: str = "model"  # emulated drivers: "model" (mean speed per 1 ms step) or
+    # "status" (the MotorStatus Speed, 200 Hz, 1e-3 V_tach: the real rig's data path)
     telemetry_decim: int = 4  # board contract: Nav*, Ctrl* when TickCounter % 4 == 0
     heartbeat_decim: int = 20  # BoardHeartbeat when TickCounter % 20 == 0
     param_ids: dict[str, tuple[int, int]] | None = None
@@ -457,11 +459,28 @@ class HilRun:
     def _plant_window(self, pending: list[tuple[str, can.Message]]) -> None:
         for j in range(self.steps):
             t = self.t + j * self.dt
-            speeds = self.motors.step(self.dt, t) if self.motors is not None else self.speeds_meas
+            speeds = self._motor_speeds(t)
             self.plant.step_speeds(speeds, self.dt)
             mask, s = self.plant.poll_sensors()
             if mask:
                 pending.extend(self.sensors.frames(mask, s))
+
+    def _motor_speeds(self, t: float) -> list[float]:
+        """Speeds for the next plant step: the emulated drivers' mean over the step, or (real
+        drivers, or ``speeds_from = "status"``) the last MotorStatus Speed of each driver."""
+        if self.motors is None:
+            return self.speeds_meas
+        model = self.motors.step(self.dt, t)
+        return model if self.cfg.speeds_from == "model" else self.speeds_meas
+
+    def _send_status(self) -> None:
+        assert self.motors is not None
+        for f in self.motors.status_frames():
+            if self.cfg.speeds_from == "status":
+                # What a real rig gives the host: the Speed field of the frame, 200 Hz.
+                i = self.motor_ids[f.arbitration_id]
+                self.speeds_meas[i - 1] = float(protocol.decode(f.arbitration_id, f.data)["Speed"])
+            self.send_frame(protocol.message(f.arbitration_id).name, f)
 
     def run_lockstep(self) -> None:
         mask, s = self.plant.poll_sensors()
@@ -488,8 +507,7 @@ class HilRun:
             self._await_cycle()
             self._await_telemetry()
             if self.motors is not None:
-                for f in self.motors.status_frames():
-                    self.send_frame(protocol.message(f.arbitration_id).name, f)
+                self._send_status()
             if self._cycle_row():
                 return
             self.progress()
@@ -575,8 +593,7 @@ class HilRun:
                         raise HilError(f"the board never started tracking within {self.t:.0f} s")
                     self.sequence()
                 if self.motors is not None:
-                    for f in self.motors.status_frames():
-                        self.send_frame(protocol.message(f.arbitration_id).name, f)
+                    self._send_status()
                 self.progress()
             # Heartbeat on the wall clock: if the loop falls behind, plant time lags, but the
             # board's time-out runs on its own clock.
@@ -585,8 +602,7 @@ class HilRun:
                 hb_wall = wall
                 self.send_heartbeat()
             self.release_delayed()
-            speeds = (self.motors.step(self.dt, self.t) if self.motors is not None
-                      else self.speeds_meas)
+            speeds = self._motor_speeds(self.t)
             self.plant.step_speeds(speeds, self.dt)
             mask, s = self.plant.poll_sensors()
             if mask:
