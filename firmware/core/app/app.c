@@ -229,6 +229,26 @@ int app_set_controller(app_t *a, ctrl_kind kind)
     return 0;
 }
 
+/* Bitwise equality of two all-float config structs (ins_config, app_config): a changed bit,
+ * even -0 for 0, counts as a change, which only costs a restart. */
+static bool app_same_floats(const void *x, const void *y, size_t bytes)
+{
+    const unsigned char *px = x;
+    const unsigned char *py = y;
+    for (size_t i = 0; i + sizeof(uint32_t) <= bytes; i += sizeof(uint32_t)) {
+        uint32_t ux, uy;
+        memcpy(&ux, px + i, sizeof ux);
+        memcpy(&uy, py + i, sizeof uy);
+        if (ux != uy) {
+            return false;
+        }
+    }
+    return true;
+}
+
+typedef char app_ins_config_all_floats[(sizeof(ins_config) % sizeof(float) == 0u) ? 1 : -1];
+typedef char app_config_all_floats[(sizeof(app_config) % sizeof(float) == 0u) ? 1 : -1];
+
 int app_set_params(app_t *a, const app_params *p)
 {
     if (a->mode == APP_MODE_TRACKING) {
@@ -238,8 +258,8 @@ int app_set_params(app_t *a, const app_params *p)
     if (rc < 0) {
         return rc;
     }
-    if (a->mode == APP_MODE_FAULT || memcmp(&p->ins, &a->p.ins, sizeof p->ins) != 0 ||
-        memcmp(&p->app, &a->p.app, sizeof p->app) != 0) {
+    if (a->mode == APP_MODE_FAULT || !app_same_floats(&p->ins, &a->p.ins, sizeof p->ins) ||
+        !app_same_floats(&p->app, &a->p.app, sizeof p->app)) {
         const ctrl_kind kind = a->kind;
         return app_init(a, p, kind);
     }
