@@ -374,9 +374,10 @@ def test_tune_space_objective_and_gains_file(tmp_path: Path, fake_sil: Path) -> 
                         "--gains", str(p)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     obj = tune.Objective()
-    row = {"status": "ok", "iae_x": 0.02, "iae_y": 0.02, "iae_z": 0.02, "tv_volts": 40.0,
-           "saturation_frac": 0.1}
-    assert obj.run_value(row) == pytest.approx(1.0 + 0.25 + 0.2)
+    row = {"status": "ok", "iae_x": 0.02, "iae_y": 0.02, "iae_z": 0.02, "iae_psi": 0.02,
+           "tv_volts": 40.0, "saturation_frac": 0.1}
+    assert obj.run_value(row) == pytest.approx(1.0 + 0.5 + 0.25 + 0.2)
+    assert tune.Objective(w_psi=0.0).run_value(row) == pytest.approx(1.0 + 0.25 + 0.2)
     assert obj.run_value({"status": "failed"}) == tune.J_FAIL
     assert obj.run_value({**row, "iae_x": float("nan")}) == tune.J_FAIL
     assert tune.Objective(aggregate="median").combine([1.0, 5.0, 2.0]) == 2.0

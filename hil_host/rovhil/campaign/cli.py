@@ -109,6 +109,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--rerun-worst", action=argparse.BooleanOptionalAction, default=True,
                      help="re-run each controller's worst run with its log for the trajectory "
                           "figure (needs the same rov_sil build; default on)")
+    rep.add_argument("--logs", metavar="DIR",
+                     help="where the worst-case re-runs write their logs (default DIR/worst)")
     rep.add_argument("--rov-sil", metavar="PATH", help=f"the binary (default {DEFAULT_EXE})")
     rep.add_argument("--json", action="store_true", help="also write summary.json")
     return p
@@ -216,7 +218,7 @@ def cmd_report(a: argparse.Namespace) -> int:
                 print(f"rov-campaign: note: {exe} is not the build that ran the campaign "
                       f"({row.get('rov_sil_id')}): the worst-case re-runs may differ",
                       file=sys.stderr)
-            d = out / "worst" / ctl
+            d = Path(a.logs or out / "worst") / ctl
             new = rerun_with_log(row, d, exe, truth_feedback=bool(spec.get("truth_feedback")),
                                  no_kf=bool(spec.get("no_kf")))
             if new.get("status") == "ok":

@@ -101,7 +101,7 @@ def open_client(scheduler: str = "local", workers: int | None = None) -> Client:
     if scheduler == "local":
         n = workers or os.cpu_count() or 1
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=":0", silence_logs=logging.ERROR)
         client = DClient(cluster)
         return DaskClient(client, cluster)
     client = DClient(scheduler, timeout="20s")

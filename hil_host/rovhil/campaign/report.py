@@ -229,7 +229,7 @@ def fig_metric_vs_params(rows: Sequence[dict[str, Any]], varied: Sequence[str], 
             pts = [p for p in pts if math.isfinite(p[0]) and math.isfinite(p[1])]
             if pts:
                 x, y = zip(*pts)
-                ax.scatter(x, y, s=8, alpha=0.6, label=c)
+                ax.scatter(x, y, s=4, alpha=0.5, label=c, linewidths=0)
         ax.set_xlabel(n)
         ax.set_ylabel(metric)
         ax.grid(True, alpha=0.3)
@@ -238,7 +238,7 @@ def fig_metric_vs_params(rows: Sequence[dict[str, Any]], varied: Sequence[str], 
     axs[0][0].legend(fontsize=7)
     fig.suptitle(f"{metric} vs each varied parameter")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
 

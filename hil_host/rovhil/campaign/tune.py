@@ -4,11 +4,12 @@ Procedure (docs/campaigns.md, "Tuning"):
 
 - Objective of one SIL run (noisy INS/KF in the loop, never truth feedback)::
 
-      J = (iae_x + iae_y + iae_z) / (3 * IAE_REF)  +  W_TV * tv_volts / TV_REF
-          +  W_SAT * saturation_frac
+      J = (iae_x + iae_y + iae_z) / (3 * IAE_REF)  +  W_PSI * iae_psi / PSI_REF
+          +  W_TV * tv_volts / TV_REF  +  W_SAT * saturation_frac
 
-  with IAE_REF = 0.02 m and TV_REF = 40 V/s (about the nominal HSMC's values on
-  paper_helix, so both terms are of order one), W_TV = 0.25, W_SAT = 2 (all flags). A run
+  with IAE_REF = 0.02 m, PSI_REF = 0.01 rad and TV_REF = 40 V/s (about the nominal HSMC's
+  values on paper_helix, so the terms are of order one), W_PSI = 0.25, W_TV = 0.25,
+  W_SAT = 2 (all flags). The yaw term is a deviation from issue 10 (see Objective). A run
   that fails or has non-finite outputs scores J_FAIL = 100. A trial's value is the mean (or
   median) of J over the tuning seeds.
 - Search space: each controller's three main gain families, HSMC ``kd, alpha, gamma``, STA
@@ -68,12 +69,18 @@ class Objective:
     iae_ref: float = 0.02  # m
     tv_ref: float = 40.0  # V/s
     w_tv: float = 0.25
+    # Deviation from issue 10's "IAE over x, y, z": a yaw term. Without it the yaw gains are
+    # in the search space but only the chattering term sees them, and the tuner cut HSMC's yaw
+    # gains until its yaw IAE was 3x PID's (Lambda psi +178 %, docs/campaigns.md).
+    psi_ref: float = 0.01  # rad
+    w_psi: float = 0.25
     w_sat: float = 2.0
     j_fail: float = J_FAIL
     aggregate: str = "mean"  # over seeds: mean or median
 
     def formula(self) -> str:
-        return (f"J = (iae_x + iae_y + iae_z) / (3 * {self.iae_ref:g} m) + {self.w_tv:g} * "
+        return (f"J = (iae_x + iae_y + iae_z) / (3 * {self.iae_ref:g} m) + {self.w_psi:g} * "
+                f"iae_psi / {self.psi_ref:g} rad + {self.w_tv:g} * "
                 f"tv_volts / {self.tv_ref:g} V/s + {self.w_sat:g} * saturation_frac; "
                 f"failed or non-finite run: J = {self.j_fail:g}; {self.aggregate} over seeds")
 
@@ -82,6 +89,8 @@ class Objective:
             return self.j_fail
         try:
             iae = sum(float(row[f"iae_{a}"]) for a in TRANS) / (3.0 * self.iae_ref)
+            if self.w_psi:
+                iae += self.w_psi * float(row["iae_psi"]) / self.psi_ref
             j = iae + self.w_tv * float(row["tv_volts"]) / self.tv_ref \
                 + self.w_sat * float(row["saturation_frac"])
         except (KeyError, TypeError, ValueError):
@@ -387,6 +396,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--iae-ref", type=float, default=0.02, help="m (default 0.02)")
     p.add_argument("--tv-ref", type=float, default=40.0, help="V/s (default 40)")
     p.add_argument("--w-tv", type=float, default=0.25, help="weight of tv_volts (default 0.25)")
+    p.add_argument("--psi-ref", type=float, default=0.01, help="rad (default 0.01)")
+    p.add_argument("--w-psi", type=float, default=0.25,
+                   help="weight of iae_psi (default 0.25; 0 = x, y, z only)")
     p.add_argument("--w-sat", type=float, default=2.0,
                    help="weight of saturation_frac (default 2)")
     p.add_argument("--aggregate", choices=["mean", "median"], default="mean",
@@ -412,6 +424,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not Path(a.rov_sil).is_file():
             raise FileNotFoundError(f"rov_sil not found at {a.rov_sil} (make native)")
         obj = Objective(iae_ref=a.iae_ref, tv_ref=a.tv_ref, w_tv=a.w_tv, w_sat=a.w_sat,
+                        psi_ref=a.psi_ref, w_psi=a.w_psi,
                         j_fail=J_FAIL, aggregate=a.aggregate)
         ctls = list(CONTROLLERS) if a.controller == "all" else [a.controller]
         base = Path(a.out or "build/tune")
