@@ -12,10 +12,11 @@ if [ -n "$existing" ] && [ -f "$existing/CMakeLists.txt" ]; then
   exit 0
 fi
 apt_dir=$deps/apt
-mkdir -p "$apt_dir/lists/partial" "$apt_dir/archives/partial"
+mkdir -p "$apt_dir/lists/partial" "$apt_dir/archives/partial" "$apt_dir/cache"
 echo "deb-src http://deb.debian.org/debian bookworm main" > "$apt_dir/sources.list"
 opts=(-o "Dir::Etc::SourceList=$apt_dir/sources.list" -o "Dir::Etc::SourceParts=-"
-      -o "Dir::State::Lists=$apt_dir/lists" -o "Dir::Cache::Archives=$apt_dir/archives"
+      -o "Dir::State::Lists=$apt_dir/lists" -o "Dir::Cache=$apt_dir/cache"
+      -o "Dir::Cache::Archives=$apt_dir/archives"
       -o "APT::Sandbox::User=root" -o "Debug::NoLocking=1")
 apt-get "${opts[@]}" -qq update >&2
 ( cd "$deps" && apt-get "${opts[@]}" -qq source --download-only cmocka >&2 )
