@@ -1055,7 +1055,8 @@ void node_cycle(node_t *n, float t_s)
     if (n->mode == NODE_MODE_DISARMED && n->app.mode == APP_MODE_FAULT) {
         app_restart(n); /* e.g. the sensors paused while disarmed: align again */
     }
-    if (n->mode == NODE_MODE_TRACKING && n->track_end_s >= 0.0f && t_s >= n->track_end_s) {
+    if (n->mode == NODE_MODE_TRACKING && n->track_end_s >= 0.0f &&
+        t_s + NODE_TIME_EPS_S >= n->track_end_s) {
         if (hold_here(n) != NODE_OK) {
             enter_failsafe(n, NODE_CAUSE_INTERNAL);
         }

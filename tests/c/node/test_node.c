@@ -691,6 +691,130 @@ static void test_node_safe_frame_disarms(void **state)
     assert_true(e2e_accepted(e2e_check(&rx, f.data, f.dlc)));
 }
 
+
+static int send_traj(uint8_t type, float size, float period, float vz, float duration, float t)
+{
+    struct rov_can_traj_start_t s = {0};
+    s.traj_type = type;
+    s.size = rov_can_traj_start_size_encode(size);
+    s.period = rov_can_traj_start_period_encode(period);
+    s.descent_rate = rov_can_traj_start_descent_rate_encode(vz);
+    s.duration = rov_can_traj_start_duration_encode(duration);
+    uint8_t d[8] = {0};
+    (void)rov_can_traj_start_pack(d, &s, sizeof d);
+    return put(ROV_CAN_TRAJ_START_FRAME_ID, d, t);
+}
+
+static int send_controller(uint8_t c, float t)
+{
+    struct rov_can_controller_sel_t s = {0};
+    s.controller = c;
+    uint8_t d[8] = {0};
+    (void)rov_can_controller_sel_pack(d, &s, sizeof d);
+    return put(ROV_CAN_CONTROLLER_SEL_FRAME_ID, d, t);
+}
+
+static void test_node_traj_start_parameters_and_duration(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    /* refused while disarmed */
+    assert_int_equal(send_traj(ROV_CAN_TRAJ_START_TRAJ_TYPE_HELIX_CHOICE, 1.5f, 30.0f, 0.1f,
+                               0.0f, w.t),
+                     NODE_EREFUSED);
+    until_ready(&w);
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_OK);
+    assert_int_equal(send_traj(ROV_CAN_TRAJ_START_TRAJ_TYPE_HELIX_CHOICE, 1.5f, 30.0f, 0.1f,
+                               0.1f, w.t),
+                     NODE_OK);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_TRACKING);
+    assert_float_equal(s_node.app.p.traj.kind, (float)TRAJ_HELIX, 0.0f);
+    assert_float_equal(s_node.app.p.traj.helix_radius_m, 1.5f, 1e-6f);
+    assert_float_equal(s_node.app.p.traj.helix_period_s, 30.0f, 1e-5f);
+    assert_float_equal(s_node.app.p.traj.helix_vz_mps, 0.1f, 1e-6f);
+    /* the configured trajectory (node parameters) is not changed by a TrajStart */
+    float r = 0.0f;
+    uint8_t t = 0, i = 0;
+    assert_int_equal(node_param_lookup(&s_node, "traj.helix.radius", &t, &i), NODE_OK);
+    assert_int_equal(node_param_info(&s_node, t, i, NULL, NULL, &r, NULL, NULL), NODE_PARAM_OK);
+    assert_true(fabsf(r - 1.5f) > 1e-3f);
+    /* Duration 0.1 s: TRACKING for 0.1 s, then HOLD */
+    int cycles = 0;
+    while (node_get_mode(&s_node) == NODE_MODE_TRACKING && cycles < 100) {
+        step(&w, W_ALL, &o);
+        ++cycles;
+    }
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_HOLD);
+    assert_in_range(cycles, 20, 21);
+    assert_float_equal(s_node.app.p.traj.kind, (float)TRAJ_HOLD, 0.0f);
+    step(&w, W_ALL, &o);
+    assert_int_equal(o.cmd.enable, 1);
+    /* an unknown trajectory type is refused and changes nothing */
+    assert_int_equal(send_traj(9u, 1.0f, 1.0f, 0.0f, 0.0f, w.t), NODE_EREFUSED);
+    assert_int_equal(node_get_mode(&s_node), NODE_MODE_HOLD);
+}
+
+static void test_node_controller_selection_only_while_disarmed(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    outputs o;
+    assert_int_equal(send_controller(ROV_CAN_CONTROLLER_SEL_CONTROLLER_PID_CHOICE, 0.0f), NODE_OK);
+    assert_int_equal(s_node.app.kind, CTRL_PID);
+    assert_int_equal(send_controller(7u, 0.0f), NODE_EREFUSED);
+    until_ready(&w);
+    assert_int_equal(send_arm(ROV_CAN_ARM_CMD_ARM_REQUEST_ARM_CHOICE, false, w.t), NODE_OK);
+    assert_int_equal(send_controller(ROV_CAN_CONTROLLER_SEL_CONTROLLER_STA_CHOICE, w.t),
+                     NODE_EREFUSED);
+    assert_int_equal(s_node.app.kind, CTRL_PID);
+    do {
+        step(&w, W_ALL, &o);
+    } while (!o.have_hb);
+    assert_int_equal(o.hb.controller, ROV_CAN_BOARD_HEARTBEAT_CONTROLLER_PID_CHOICE);
+    assert_int_equal(o.hb.mode, NODE_MODE_ARMED);
+    assert_int_equal(o.hb.ins_ok & o.hb.sensors_ok & o.hb.host_ok & o.hb.motors_ok & o.hb.params_ok,
+                     1);
+}
+
+static void test_node_telemetry_carries_the_estimate(void **state)
+{
+    (void)state;
+    node_setup();
+    world w = {0.0f, 0u};
+    until_ready(&w);
+    /* the next telemetry cycle: the INS aligned at depth 2 m, heading 0.3 rad */
+    bool seen = false;
+    for (int k = 0; k < 8 && !seen; ++k) {
+        send_heartbeat(w.t);
+        send_imu(w.t);
+        send_aiding(w.t);
+        for (int m = 0; m < 4; ++m) {
+            send_motor(m, 0u, w.t);
+        }
+        node_cycle(&s_node, w.t);
+        w.t = (float)(++w.k) * DT;
+        node_frame f;
+        while (node_drain(&s_node, &f)) {
+            if (f.id == ROV_CAN_NAV_POSITION_FRAME_ID) {
+                struct rov_can_nav_position_t p;
+                assert_int_equal(rov_can_nav_position_unpack(&p, f.data, f.dlc), 0);
+                assert_float_equal(rov_can_nav_position_pos_z_decode(p.pos_z), 2.0f, 0.05f);
+                assert_float_equal(rov_can_nav_position_pos_x_decode(p.pos_x), 0.0f, 0.05f);
+                seen = true;
+            } else if (f.id == ROV_CAN_NAV_ATTITUDE_FRAME_ID) {
+                struct rov_can_nav_attitude_t a;
+                assert_int_equal(rov_can_nav_attitude_unpack(&a, f.data, f.dlc), 0);
+                assert_float_equal(rov_can_nav_attitude_yaw_decode(a.yaw), 0.3f, 0.02f);
+                assert_float_equal(rov_can_nav_attitude_roll_decode(a.roll), 0.0f, 0.02f);
+            }
+        }
+    }
+    assert_true(seen);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -708,6 +832,9 @@ int main(void)
         cmocka_unit_test(test_node_failsafe_ins_unhealthy),
         cmocka_unit_test(test_node_lockstep_frame_order),
         cmocka_unit_test(test_node_safe_frame_disarms),
+        cmocka_unit_test(test_node_traj_start_parameters_and_duration),
+        cmocka_unit_test(test_node_controller_selection_only_while_disarmed),
+        cmocka_unit_test(test_node_telemetry_carries_the_estimate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
