@@ -11,7 +11,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
-.PHONY: all setup native native-asan native-release test test-c test-asan test-py test-fuzz fuzz firmware \
+.PHONY: all setup native native-asan native-release test test-c test-asan test-py test-fuzz test-target test-pil pil flash fuzz firmware \
         lint sil sil-ablation bench clean help
 
 all: native
@@ -22,6 +22,8 @@ help:
 	@echo "make sil-ablation  truth feedback / INS only / INS+KF / no dead-zone compensation"
 	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
 	@echo "make fuzz       libFuzzer targets, FUZZ_SECONDS each (default 60)"
+	@echo "make pil        firmware image in QEMU against the HIL host (lockstep), vs native HIL"
+	@echo "make flash      program the board through an ST-Link with OpenOCD (docs/target.md)"
 	@echo "make lint       cppcheck (+ clang-tidy if installed)"
 	@echo "make bench      benchmarks -> build/bench/results.json"
 	@echo "make clean      remove build/ (keeps .venv)"
@@ -55,7 +57,26 @@ test-py: native
 test-fuzz: setup
 	tools/fuzz.sh 5
 
-test: test-c test-asan firmware test-py test-fuzz
+# The core's unit tests cross-compiled for Cortex-M4F, run in QEMU (netduinoplus2 = STM32F405),
+# and a check that a failing assertion or a fault on target fails the run.
+test-target: setup
+	tools/target/run_target_tests.sh
+	tools/target/run_target_tests.sh --check-failure
+
+# Processor-in-the-loop: the real image in QEMU against rov-hil in lockstep, compared with the
+# native lockstep HIL run (short in make test; `make pil` for the full scenario).
+test-pil: setup native
+	tools/target/pil.sh --compare --duration 2
+
+pil: setup native
+	tools/target/pil.sh --compare
+
+flash: firmware
+	tools/setup.sh openocd
+	openocd -f interface/stlink.cfg -f target/stm32f4x.cfg \
+	  -c "program build/cortex-m4f/rov_fw.elf verify reset exit"
+
+test: test-c test-asan firmware test-target test-pil test-py test-fuzz
 	@echo "make test: all test suites passed"
 
 fuzz: setup
@@ -65,6 +86,7 @@ firmware: setup
 	cmake --preset cortex-m4f >/dev/null
 	cmake --build build/cortex-m4f -j $(JOBS)
 	@tools/size_report.sh build/cortex-m4f
+	@tail -n 1 build/cortex-m4f/stack_report.txt
 
 lint: setup native
 	tools/lint.sh

@@ -5,12 +5,13 @@
 #  2. a local Python virtual environment .venv from the pinned hil_host/requirements.txt,
 #     with the rovhil package installed in editable mode.
 # Idempotent and quick when everything is there (a stamp file records the requirements hash).
+# Extra Debian packages for one target can be named as arguments (make flash: openocd).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PKGS=(cmake make gcc pkg-config libcmocka-dev libinih-dev cppcheck
       gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm
-      clang libclang-rt-14-dev)
+      clang libclang-rt-14-dev "$@")
 
 missing=()
 for p in "${PKGS[@]}"; do

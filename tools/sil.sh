@@ -9,8 +9,8 @@ seed=${2:-1}
 sil=build/native/bin/rov_sil
 out=build/sil
 gains=()
-if [ -f host_sim/gains/tuned.ini ]; then
-  gains=(--gains host_sim/gains/tuned.ini)
+if [ -f hil_host/campaigns/gains/tuned.ini ]; then
+  gains=(--gains hil_host/campaigns/gains/tuned.ini)
 fi
 mkdir -p "$out"
 dirs=()

@@ -7,8 +7,8 @@ sil=build/native/bin/rov_sil
 out=build/sil/ablation
 seed=${1:-1}
 gains=()
-if [ -f host_sim/gains/tuned.ini ]; then
-  gains=(--gains host_sim/gains/tuned.ini)
+if [ -f hil_host/campaigns/gains/tuned.ini ]; then
+  gains=(--gains hil_host/campaigns/gains/tuned.ini)
 fi
 mkdir -p "$out"
 run() { local name=$1; shift; "$sil" --scenario paper_helix --controller hsmc --seed "$seed" \

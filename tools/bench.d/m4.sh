@@ -1,0 +1,1 @@
+../target/bench_m4.sh
