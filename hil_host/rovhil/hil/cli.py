@@ -66,6 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="drive the board with HilTick frames (deterministic; board must run "
                    "--lockstep)")
     r.add_argument("--duration", type=float, help="tracking time, s (default: the scenario's)")
+    r.add_argument("--gains", type=Path, metavar="FILE",
+                   help="gains INI applied after the scenario and before --set (as rov_sil "
+                   "--gains, e.g. hil_host/campaigns/gains/tuned.ini)")
     r.add_argument("--set", action="append", default=[], metavar="section.key=value",
                    help="override a scenario parameter (plant or firmware), repeatable")
     r.add_argument("--inject", action="append", default=[], metavar="SPEC", help=INJECT_HELP)
@@ -115,7 +118,7 @@ def cmd_run(a: argparse.Namespace) -> int:
         sets = list(a.set)
         if a.duration is not None:
             sets.append(f"sil.duration_s={a.duration}")
-        sc = load_scenario(a.scenario, sets)
+        sc = load_scenario(a.scenario, sets, a.gains)
         faults = inject.parse(a.inject)
     except (ScenarioError, inject.InjectError, ValueError) as exc:
         print(f"rov-hil: {exc}", file=sys.stderr)

@@ -78,8 +78,10 @@ def _number(name: str, text: str, origin: str) -> float:
     return v
 
 
-def load_scenario(name_or_file: str, sets: Iterable[str] = ()) -> Scenario:
-    """Scenario by built-in name or INI path, then ``--set section.key=value`` overrides."""
+def load_scenario(name_or_file: str, sets: Iterable[str] = (),
+                  gains: str | Path | None = None) -> Scenario:
+    """Scenario by built-in name or INI path, then a gains INI (``rov_sil --gains``), then
+    ``--set section.key=value`` overrides: rov_sil's order of precedence."""
     path = Path(name_or_file)
     if not path.is_file():
         path = SCENARIO_DIR / f"{name_or_file}.ini"
@@ -89,6 +91,11 @@ def load_scenario(name_or_file: str, sets: Iterable[str] = ()) -> Scenario:
                 f"(built-in: {' '.join(builtin_names())})"
             )
     items = _read_ini(path)
+    if gains is not None:
+        gp = Path(gains)
+        if not gp.is_file():
+            raise ScenarioError(f"cannot open gains file {str(gp)!r}")
+        items += _read_ini(gp)
     for s in sets:
         if "=" not in s or s.startswith("="):
             raise ScenarioError(f"--set {s!r}: expected section.key=value")
