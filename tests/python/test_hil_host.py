@@ -340,3 +340,30 @@ def test_realtime_run_holds_the_schedule_and_records_timing(tmp_path: Path) -> N
     assert m["board_final_mode"] == "DISARMED"
     log = load_run(tmp_path / "rt")
     assert np.all(np.diff(log.t) > 0)
+
+
+def test_no_board_on_the_bus_is_a_clear_error(tmp_path: Path) -> None:
+    bus = can.Bus(interface="virtual", channel=f"hil-none-{uuid.uuid4().hex[:8]}")
+    sc = load_scenario("paper_helix", ["sil.duration_s=1"])
+    cfg = RunConfig(scenario=sc, out_dir=tmp_path / "none", lockstep=True, tick_timeout_s=0.05,
+                    param_ids={k: (3, i) for i, k in enumerate(sc.firmware)}, quiet=True)
+    try:
+        with pytest.raises(Exception, match="no ThrusterCmd in reply to HilTick"):
+            HilRun(cfg, bus).run()
+    finally:
+        bus.shutdown()
+    m = json.loads((tmp_path / "none" / "metrics.json").read_text())
+    assert "no ThrusterCmd" in m["error"] and m["log_rows"] == 0
+
+
+def test_cli_rejects_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from rovhil.hil.cli import main
+
+    assert main(["run", "--interface", "virtual", "--out", str(tmp_path / "x"),
+                 "--inject", "explode=1"]) == 2
+    assert "unknown kind" in capsys.readouterr().err
+    assert main(["run", "--interface", "virtual", "--out", str(tmp_path / "x"),
+                 "--inject", "motor_fail=2@5"]) == 2
+    assert "needs --emulate motors" in capsys.readouterr().err
+    assert main(["run", "--interface", "virtual", "--out", str(tmp_path / "x"),
+                 "--scenario", "nope"]) == 2

@@ -178,9 +178,15 @@ def cmd_run(a: argparse.Namespace) -> int:
     except (HilError, BoardProcessError, ScenarioError, can.CanError, OSError) as exc:
         print(f"rov-hil: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # a second Ctrl-C: the loop already tried to disarm
+        print("rov-hil: aborted", file=sys.stderr)
+        return 130
     finally:
         if bus is not None:
-            bus.shutdown()
+            try:
+                bus.shutdown()
+            except can.CanError:
+                pass  # the board (the adapter's far end) may be gone already
         if board is not None:
             rc = board.stop()
             if rc not in (0, None, -signal.SIGTERM):
