@@ -5,7 +5,8 @@ checks, and switches for failure modes.
     fake.nan = 1      -> non-finite outputs, metrics.json with nan_outputs > 0, exit 3
     fake.sleep = S    -> sleep S seconds before writing (time-outs)
     fake.crash = 1    -> exit 1 with a message and no metrics.json
-The environment variable FAKE_SIL_COUNT=FILE appends one line per run to FILE (to count runs).
+The environment variable FAKE_SIL_COUNT=FILE appends one line per started run to FILE,
+FAKE_SIL_DONE=FILE one line per run that wrote its metrics (to count runs).
 """
 
 from __future__ import annotations
@@ -117,6 +118,9 @@ def main() -> int:
     Path(a.out).mkdir(parents=True, exist_ok=True)
     text = json.dumps(m, indent=2).replace("NaN", "nan")  # as C's printf writes it
     (Path(a.out) / "metrics.json").write_text(text)
+    if os.environ.get("FAKE_SIL_DONE"):
+        with open(os.environ["FAKE_SIL_DONE"], "a") as f:
+            f.write(" ".join(sys.argv[1:]) + "\n")
     return 3 if nan else 0
 
 

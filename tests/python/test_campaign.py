@@ -535,3 +535,35 @@ def test_follow_ties_a_parameter_to_a_drawn_one() -> None:
     assert dict(runs[3].params)["vehicle.buoyancy_n"] == pytest.approx(966.285)
     d = dist_from_string("follow:vehicle.mass:9.81")
     assert (d.kind, d.follow, d.scale) == ("follow", "vehicle.mass", 9.81)
+
+
+def test_killed_campaign_loses_nothing_and_resumes(tmp_path: Path, fake_sil: Path) -> None:
+    """kill -9 of rov-campaign in the middle of a campaign, then the same command again."""
+    import signal
+    import time
+
+    done = tmp_path / "done.txt"
+    out = tmp_path / "k.parquet"
+    cmd = [sys.executable, "-m", "rovhil.campaign.cli", "run", "--rov-sil", str(fake_sil),
+           "--controllers", "hsmc,pid", "--seeds", "1-3", "--set", "fake.sleep=0.25",
+           "--scheduler", "serial", "--no-progress", "--quiet", "--out", str(out)]
+    env = {**os.environ, "FAKE_SIL_DONE": str(done)}
+    p = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.monotonic()
+    while n_lines(out / JOURNAL) < 3 and time.monotonic() - t0 < 30:
+        time.sleep(0.02)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    before = len(read_rows(out))
+    assert 3 <= before < 6  # the journaled rows survived the kill
+    # the run in flight (an orphan now) may still finish: its result is lost, and it counts
+    # into the first file; the resume counts into another
+    resumed_file = tmp_path / "resumed.txt"
+    env = {**env, "FAKE_SIL_DONE": str(resumed_file)}
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    rows = read_rows(out)
+    assert len(rows) == 6 and len({x["key"] for x in rows}) == 6
+    assert all(x["status"] == "ok" for x in rows)
+    resumed = resumed_file.read_text().splitlines()
+    assert len(resumed) == 6 - before  # the resume ran exactly the missing runs
