@@ -202,13 +202,12 @@ int app_start_trajectory(app_t *a, const traj_config *c, float t_s)
     if (a->mode != APP_MODE_READY && a->mode != APP_MODE_TRACKING) {
         return -1;
     }
-    traj_t t;
-    const int rc = traj_init(&t, c);
+    const int rc = traj_init(&a->stage.traj, c);
     if (rc < 0) {
         return rc;
     }
     a->p.traj = *c;
-    a->traj = t;
+    a->traj = a->stage.traj;
     return app_start(a, t_s);
 }
 
@@ -263,29 +262,28 @@ int app_set_params(app_t *a, const app_params *p)
         const ctrl_kind kind = a->kind;
         return app_init(a, p, kind);
     }
-    /* Build into temporaries first so a refused configuration leaves the app as it was. */
-    traj_t traj;
-    ctrl_t ctrl;
-    alloc_t alloc;
-    thrmap_t thrmap;
-    app_params np = *p;
-    if ((rc = traj_init(&traj, &np.traj)) < 0) {
+    /* Build in the staging area first so a refused configuration leaves the app as it was.
+     * The modules keep pointers to nothing in p, so p may be a->p itself. */
+    app_staging *st = &a->stage;
+    if ((rc = traj_init(&st->traj, &p->traj)) < 0) {
         return rc;
     }
-    if ((rc = alloc_init(&alloc, &np.alloc)) < 0) {
+    if ((rc = alloc_init(&st->alloc, &p->alloc)) < 0) {
         return rc;
     }
-    if ((rc = thrmap_init(&thrmap, &np.thrmap)) < 0) {
+    if ((rc = thrmap_init(&st->thrmap, &p->thrmap)) < 0) {
         return rc;
     }
-    if ((rc = ctrl_init(&ctrl, &np.ctrl, a->kind)) < 0) {
+    if ((rc = ctrl_init(&st->ctrl, &p->ctrl, a->kind)) < 0) {
         return rc;
     }
-    a->p = np;
-    a->traj = traj;
-    a->ctrl = ctrl;
-    a->alloc = alloc;
-    a->thrmap = thrmap;
+    if (p != &a->p) {
+        a->p = *p;
+    }
+    a->traj = st->traj;
+    a->ctrl = st->ctrl;
+    a->alloc = st->alloc;
+    a->thrmap = st->thrmap;
     return 0;
 }
 

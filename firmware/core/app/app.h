@@ -84,9 +84,20 @@ typedef struct {
     uint32_t faults;    /**< APP_FAULT_* bits */
 } app_output;
 
+/* Where a new configuration is built before it replaces the running one (so a refused one
+ * leaves the app as it was). Kept in app_t rather than on the stack: it is ~2.5 KiB, which
+ * would otherwise dominate the board's worst-case stack (parameter writes from CAN). */
+typedef struct {
+    traj_t traj;
+    ctrl_t ctrl;
+    alloc_t alloc;
+    thrmap_t thrmap;
+} app_staging;
+
 typedef struct {
     app_params p;
     ctrl_kind kind;
+    app_staging stage;
     ins_t ins;
     traj_t traj;
     ctrl_t ctrl;

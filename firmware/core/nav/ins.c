@@ -313,7 +313,7 @@ static inline float dot3(const float a[3], const float b0, const float b1, const
 static void ins_cov_predict(ins_t *s, const ins_fblk *b)
 {
     float (*P)[NX] = s->P;
-    float M[9][NX]; /* rows 0..8 of F P; rows 9..14 equal those of P */
+    float (*M)[NX] = s->fp_scratch; /* rows 0..8 of F P; rows 9..14 equal those of P */
     for (int c = 0; c < NX; ++c) {
         const float g0 = P[IG][c], g1 = P[IG + 1][c], g2 = P[IG + 2][c];
         const float a0 = P[IB][c], a1 = P[IB + 1][c], a2 = P[IB + 2][c];
@@ -547,7 +547,8 @@ int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s)
     const float rr = sq(s->cfg.dvl_sigma_mps);
 
     /* 3-dof gate on the whole vector before touching anything: S = H P H^T + R. */
-    float u[3][NX], sm[9], l[9], w[3];
+    float (*u)[NX] = s->fp_scratch; /* P h_i of the three rows (scratch shared with predict) */
+    float sm[9], l[9], w[3];
     for (int i = 0; i < 3; ++i) {
         (void)ins_ph(s, &h[i], u[i]);
     }

@@ -144,6 +144,9 @@ typedef struct {
     /* static alignment accumulators */
     float al_f[3], al_w[3], al_c, al_s;
     uint32_t al_n;
+    /* Scratch kept here rather than on the stack (the board's deepest call paths): rows 0..8
+     * of F P in ins_predict (540 B), and P h of the three DVL rows in ins_update_dvl. */
+    float fp_scratch[9][INS_NX];
 } ins_t;
 
 /** Navigation output for the controller. */

@@ -265,13 +265,14 @@ static int start_traj(node_t *n, const traj_config *c, node_mode to, float durat
 
 static int hold_here(node_t *n)
 {
-    traj_config c = n->params.traj;
-    c.kind = (float)TRAJ_HOLD;
-    c.hold_dx_m = 0.0f;
-    c.hold_dy_m = 0.0f;
-    c.hold_dz_m = 0.0f;
-    c.hold_dpsi_rad = 0.0f;
-    return start_traj(n, &c, NODE_MODE_HOLD, 0.0f);
+    traj_config *c = &n->traj_scratch;
+    *c = n->params.traj;
+    c->kind = (float)TRAJ_HOLD;
+    c->hold_dx_m = 0.0f;
+    c->hold_dy_m = 0.0f;
+    c->hold_dz_m = 0.0f;
+    c->hold_dpsi_rad = 0.0f;
+    return start_traj(n, c, NODE_MODE_HOLD, 0.0f);
 }
 
 /* ---- TX ---- */
@@ -739,36 +740,37 @@ static int on_traj(node_t *n, const uint8_t *d, uint8_t dlc)
     const float period = rov_can_traj_start_period_decode(s.period);
     const float vz = rov_can_traj_start_descent_rate_decode(s.descent_rate);
     const float duration = rov_can_traj_start_duration_decode(s.duration);
-    traj_config c = n->params.traj;
+    traj_config *c = &n->traj_scratch;
+    *c = n->params.traj;
     switch (s.traj_type) {
     case ROV_CAN_TRAJ_START_TRAJ_TYPE_HOLD_HERE_CHOICE:
         return hold_here(n);
     case ROV_CAN_TRAJ_START_TRAJ_TYPE_HELIX_CHOICE:
-        c.kind = (float)TRAJ_HELIX;
+        c->kind = (float)TRAJ_HELIX;
         if (size > 0.0f) {
-            c.helix_radius_m = size;
+            c->helix_radius_m = size;
         }
         if (period > 0.0f) {
-            c.helix_period_s = period;
+            c->helix_period_s = period;
         }
-        c.helix_vz_mps = vz;
+        c->helix_vz_mps = vz;
         break;
     case ROV_CAN_TRAJ_START_TRAJ_TYPE_SQUARE_CHOICE:
-        c.kind = (float)TRAJ_SQUARE;
+        c->kind = (float)TRAJ_SQUARE;
         if (size > 0.0f) {
-            c.square_side_m = size;
+            c->square_side_m = size;
         }
         if (period > 0.0f) {
-            c.square_speed_mps = 4.0f * c.square_side_m / period; /* one lap per Period */
+            c->square_speed_mps = 4.0f * c->square_side_m / period; /* one lap per Period */
         }
         break;
     case ROV_CAN_TRAJ_START_TRAJ_TYPE_DIRECTION_CHANGE_CHOICE:
-        c.kind = (float)TRAJ_WAYPOINTS; /* the configured traj.wp.* path */
+        c->kind = (float)TRAJ_WAYPOINTS; /* the configured traj.wp.* path */
         break;
     default:
         return NODE_EREFUSED;
     }
-    return start_traj(n, &c, NODE_MODE_TRACKING, duration);
+    return start_traj(n, c, NODE_MODE_TRACKING, duration);
 }
 
 static int on_param_set(node_t *n, const uint8_t *d, uint8_t dlc)

@@ -184,6 +184,9 @@ typedef struct {
     node_frame txq_reply[NODE_TXQ_REPLY];
     uint8_t txq_reply_len, txq_reply_pos;
     node_diag diag;
+    /* Trajectory commands are assembled here, not on the stack (a traj_config is ~400 B and
+     * sits on the board's deepest call path: CAN frame -> TrajStart -> app). */
+    traj_config traj_scratch;
 } node_t;
 
 /** Defaults: 200 Hz, 100 ms time-outs, heartbeat every 20 cycles, telemetry every 4,

@@ -50,7 +50,9 @@ static size_t put_str(char *out, const char *s)
     return n;
 }
 
-static void send_banner(void)
+/* noinline: its 64-byte buffer must not stay in main's frame for the whole control loop
+ * (it counted towards the worst-case stack of every cycle). */
+static __attribute__((noinline)) void send_banner(void)
 {
     char b[64];
     size_t n = put_str(b, "\r#ROV_FW ready clk=");
