@@ -53,7 +53,7 @@ class BoardProcess:
             self._log = self.log_path.open("w")
         self.proc = subprocess.Popen(
             self.cmdline, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE, start_new_session=True,
+            stderr=subprocess.PIPE, start_new_session=True, preexec_fn=_die_with_parent,
         )
         atexit.register(self.stop)
         self._reader = threading.Thread(target=self._read_stderr, daemon=True)
@@ -117,6 +117,17 @@ class BoardProcess:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGTERM when rov-hil dies, even by SIGKILL (Linux
+    PR_SET_PDEATHSIG), so a killed host leaves no board running in its own session."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def wait_for_path(path: str, timeout_s: float = 2.0) -> None:
