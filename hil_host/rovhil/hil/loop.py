@@ -137,6 +137,7 @@ class HilRun:
         self.hb_every = max(1, int(round(1.0 / (cfg.heartbeat_hz * self.cycle_s))))
         self.jitter_ns: list[int] = []
         self.overruns = 0
+        self._warned_late = False
         self.tick_timeouts = 0
         self.telemetry_timeouts = 0
         self._due: set[str] = set()
@@ -237,9 +238,13 @@ class HilRun:
         if hb.mode != self.last_mode:
             self.events.add(self.t, "board_mode",
                             f"{MODES.get(hb.mode, hb.mode)} cause={CAUSES.get(hb.cause, hb.cause)}")
-            if hb.mode == MODE_FAILSAFE and self.hb_stopped_at is not None:
-                self.hb_stop_metrics.setdefault("hb_stop_to_failsafe_s", self.t - self.hb_stopped_at)
+            if hb.mode == MODE_FAILSAFE:
+                # First FAILSAFE of the run, whatever caused it.
+                self.hb_stop_metrics.setdefault("failsafe_t", self.t)
                 self.hb_stop_metrics.setdefault("failsafe_cause", CAUSES.get(hb.cause, hb.cause))
+                if self.hb_stopped_at is not None:
+                    self.hb_stop_metrics.setdefault("hb_stop_to_failsafe_s",
+                                                    self.t - self.hb_stopped_at)
             self.last_mode = hb.mode
 
     def _on_cycle(self, _before: int) -> None:
@@ -338,6 +343,12 @@ class HilRun:
             self._pump_params()
             return
         if self.phase == "align":
+            want = CONTROLLERS[self.cfg.controller]
+            if (hb is not None and hb.mode == MODE_DISARMED and hb.controller != want
+                    and hb.t >= self.phase_t + 0.5):
+                self.send("ControllerSel", {"Controller": want})  # lost or refused: again
+                self.phase_t = self.t
+                return
             if (hb is not None and hb.t >= self.phase_t and hb.mode == MODE_DISARMED
                     and hb.healthy and hb.controller == CONTROLLERS[self.cfg.controller]):
                 # ARM and the start request in the same cycle: the board takes commands in
@@ -575,6 +586,11 @@ class HilRun:
             self.jitter_ns.append(late)
             if late > period:
                 self.overruns += 1
+                if late > 50_000_000 and not self._warned_late:
+                    self._warned_late = True
+                    self.events.add(n * self.dt, "host", f"loop {late / 1e6:.0f} ms late")
+                    print(f"rov-hil: real-time loop {late / 1e6:.0f} ms behind schedule (a loaded "
+                          "machine?); see loop_jitter_* in metrics.json", file=sys.stderr)
             self.drain()
             self.t = n * self.dt
             if self.stop_requested():
