@@ -217,3 +217,13 @@ def test_paramset_path_equals_board_arguments(tmp_path: Path) -> None:
     assert logs["can"] == logs["args"]
     assert logs["can"] != logs["none"]
     assert "parameters set by ParamSet, all confirmed" in (tmp_path / "can" / "events.csv").read_text()
+
+
+def test_motor_driver_failure_fails_safe(tmp_path: Path) -> None:
+    m = rov_hil(tmp_path / "mf", "--inject", "motor_fail=2@5", duration=5.0)
+    assert m["failsafe_cause"] == "MOTOR_FAULT"
+    assert 5.0 <= m["failsafe_t"] <= 5.0 + 0.1 + 1e-9
+    log = load_run(tmp_path / "mf")
+    late = log.t >= 5.0 + 0.010  # status of tick k ingested at k+1, 0 V in that cycle
+    assert np.all(log["enable"][late] == 0) and np.all(log["volt_2"][late] == 0.0)
+    assert "motor_fail 2" in (tmp_path / "mf" / "events.csv").read_text()
