@@ -484,9 +484,12 @@ class HilRun:
         model = self.motors.step(self.dt, t)
         return model if self.cfg.speeds_from == "model" else self.speeds_meas
 
-    def _send_status(self) -> None:
+    def _send_status(self, only: int | None = None) -> None:
+        """MotorStatus of every emulated driver (or only of driver ``only``, 1..4)."""
         assert self.motors is not None
-        for f in self.motors.status_frames():
+        frames = self.motors.status_frames() if only is None else \
+            [self.motors.drivers[only - 1].status_frame()]
+        for f in frames:
             if self.cfg.speeds_from == "status":
                 # What a real rig gives the host: the Speed field of the frame, 200 Hz.
                 i = self.motor_ids[f.arbitration_id]
@@ -608,9 +611,11 @@ class HilRun:
                     if self.t > self._give_up_t():
                         raise HilError(f"the board never started tracking within {self.t:.0f} s")
                     self.sequence()
-                if self.motors is not None:
-                    self._send_status()
                 self.progress()
+            if self.motors is not None and n % self.steps < 4:
+                # Real drivers are not synchronised: driver i reports at step i - 1 of each
+                # 5 ms cycle, which also spreads the host's work over the cycle.
+                self._send_status(only=n % self.steps + 1)
             # Heartbeat on the wall clock: if the loop falls behind, plant time lags, but the
             # board's time-out runs on its own clock.
             wall = time.monotonic()

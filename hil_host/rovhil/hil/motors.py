@@ -128,6 +128,8 @@ class EmulatedDriver:
     def status_frame(self) -> can.Message:
         flags = self.flags | self.fault_flags
         m = self.motor
+        # Every value is within its signal's range here (clipped, saturated), so cantools'
+        # range check (strict) is skipped: it costs more than the encoding at 800 frames/s.
         data = self.tx.protect({
             "Index": self.index,
             "Speed": min(max(m.speed, -32.768), 32.767),
@@ -135,7 +137,7 @@ class EmulatedDriver:
             "FaultFlags": flags & 0xFF,
             "ErrorCount": self.error_count,
             "Enabled": int(self.enabled and not self.failed),
-        })
+        }, strict=False)
         return can.Message(arbitration_id=self.status_msg.frame_id, data=data,
                            is_extended_id=False)
 

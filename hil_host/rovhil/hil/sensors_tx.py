@@ -60,7 +60,7 @@ class SensorTx:
             values[k] = v
         if "Valid" in values and not finite:
             values["Valid"] = 0
-        data = self.senders[name].protect(values)
+        data = self.senders[name].protect(values, strict=False)  # clipped above
         return can.Message(arbitration_id=msg.frame_id, data=data, is_extended_id=False)
 
     def signals(self, sensor: str, s: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
