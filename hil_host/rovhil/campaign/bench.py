@@ -2,10 +2,15 @@
 
 - ``campaign_runs_per_s``: runs per second of a campaign of short paper_helix runs on the
   default LocalCluster (one worker per core), from the first submission to the last row
-  (the cluster's start-up and a warm-up run per worker are not counted).
+  (the cluster's start-up and a warm-up run per worker are not counted); best of 3
+  alternating rounds.
 - ``campaign_runs_per_s_1w`` / ``campaign_runs_per_s_2w`` and ``campaign_speedup_2w``: the
   same campaign on one and on two workers, and their ratio (goal >= 1.8: runs are
-  independent processes).
+  independent processes). Runs go to the workers in chunks (rovhil.campaign.run.auto_chunk)
+  so the scheduler's per-task cost is paid once per chunk.
+- ``campaign_raw_runs_per_s_1p`` and ``campaign_raw_speedup_2p``: one vs two plain shell loops
+  of rov_sil, i.e. the parallelism the machine offers right now, and ``campaign_loadavg_1m``:
+  on a shared machine other jobs lower the speed-ups; compare the two.
 """
 
 from __future__ import annotations
@@ -17,30 +22,52 @@ import tempfile
 from pathlib import Path
 from typing import Sequence
 
-from .execute import open_client
+from .execute import Client, open_client
 from .run import run_campaign
 from .spec import CampaignSpec
 
 
-def throughput(exe: str, workers: int, runs: int, duration: float) -> float:
-    client = open_client("local", workers)
-    try:
-        with tempfile.TemporaryDirectory(prefix="rov_campaign_bench_") as tmp:
-            warm = CampaignSpec(controllers=["hsmc"], seeds=list(range(1000, 1000 + workers)),
-                                duration=duration, name="warmup")
-            run_campaign(warm, Path(tmp) / "warm.parquet", client, exe=exe, progress=False,
-                         log=open(os.devnull, "w"))
-            n_ctl = 3
-            seeds = list(range(1, max(1, runs // n_ctl) + 1))
-            spec = CampaignSpec(controllers=["hsmc", "sta", "pid"], seeds=seeds,
-                                duration=duration, name="bench")
-            res = run_campaign(spec, Path(tmp) / "bench.parquet", client, exe=exe,
-                               progress=False, log=open(os.devnull, "w"), flush_rows=1000)
-            if res.failed:
-                print(f"bench: {res.failed} runs failed", file=sys.stderr)
-            return res.runs_per_s
-    finally:
-        client.close()
+def raw_throughput(exe: str, procs: int, runs: int, duration: float) -> float:
+    """Runs/s of ``procs`` plain loops of rov_sil (no Dask, no Python per run): what the
+    machine offers at this moment, to read the campaign's speed-up against (other jobs on a
+    shared 2-core machine lower both)."""
+    import subprocess
+    import time
+
+    per = max(1, runs // procs)
+    with tempfile.TemporaryDirectory(prefix="rov_campaign_raw_") as tmp:
+        loop = (f"for i in $(seq 1 {per}); do '{exe}' --scenario paper_helix --controller hsmc "
+                f"--seed $i --out '{tmp}'/$$ --no-log --duration {duration:g} >/dev/null "
+                "|| exit 1; done")
+        t0 = time.perf_counter()
+        ps = [subprocess.Popen(["sh", "-c", loop]) for _ in range(procs)]
+        if any(p.wait() != 0 for p in ps):
+            raise RuntimeError("rov_sil failed in the raw loop")
+        return per * procs / (time.perf_counter() - t0)
+
+
+def throughput(client: Client, exe: str, runs: int, duration: float, tag: int) -> float:
+    """Runs/s of ``runs`` paper_helix runs (3 controllers x seeds) on ``client``."""
+    with tempfile.TemporaryDirectory(prefix="rov_campaign_bench_") as tmp:
+        n_ctl = 3
+        seeds = [tag * 10000 + s for s in range(1, max(1, runs // n_ctl) + 1)]
+        spec = CampaignSpec(controllers=["hsmc", "sta", "pid"], seeds=seeds,
+                            duration=duration, name="bench")
+        res = run_campaign(spec, Path(tmp) / "bench.parquet", client, exe=exe,
+                           progress=False, log=open(os.devnull, "w"), flush_rows=1000)
+        if res.failed:
+            print(f"bench: {res.failed} runs failed", file=sys.stderr)
+        return res.runs_per_s
+
+
+def warm(client: Client, exe: str, duration: float) -> None:
+    """One run per worker first, so imports and the first fork are not timed."""
+    n = client.n_workers
+    with tempfile.TemporaryDirectory(prefix="rov_campaign_bench_") as tmp:
+        spec = CampaignSpec(controllers=["hsmc"], seeds=list(range(900, 900 + n)),
+                            duration=duration, name="warmup")
+        run_campaign(spec, Path(tmp) / "warm.parquet", client, exe=exe, progress=False,
+                     log=open(os.devnull, "w"), chunk=1)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -50,18 +77,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--runs", type=int, default=90, help="runs per measurement (default 90)")
     p.add_argument("--duration", type=float, default=20.0,
                    help="simulated seconds per run (default 20)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="alternating measurements, best of each (default 3)")
     a = p.parse_args(argv)
+    import logging
+
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     if not Path(a.rov_sil).is_file():
         print(f"bench: {a.rov_sil} missing: campaign benchmarks skipped", file=sys.stderr)
         return 0
     ncpu = os.cpu_count() or 1
-    one = throughput(a.rov_sil, 1, a.runs, a.duration)
-    two = throughput(a.rov_sil, 2, a.runs, a.duration)
-    full = two if ncpu == 2 else throughput(a.rov_sil, ncpu, a.runs, a.duration)
-    print(f"campaign_runs_per_s {full:.4g}")
-    print(f"campaign_runs_per_s_1w {one:.4g}")
-    print(f"campaign_runs_per_s_2w {two:.4g}")
-    print(f"campaign_speedup_2w {two / one:.3f}")
+    # Measured alternately, a fresh cluster each time, best of --rounds per configuration: on
+    # a shared machine another job's burst then spoils one measurement, not a configuration.
+    sizes = sorted({1, 2, ncpu})
+    best = {n: 0.0 for n in sizes}
+    for r in range(a.rounds):
+        for n in sizes:
+            c = open_client("local", n)
+            try:
+                warm(c, a.rov_sil, a.duration)
+                best[n] = max(best[n], throughput(c, a.rov_sil, a.runs, a.duration, r))
+            finally:
+                c.close()
+    raw1 = max(raw_throughput(a.rov_sil, 1, a.runs, a.duration) for _ in range(a.rounds))
+    raw2 = max(raw_throughput(a.rov_sil, 2, a.runs, a.duration) for _ in range(a.rounds))
+    print(f"campaign_runs_per_s {best[ncpu]:.4g}")
+    print(f"campaign_runs_per_s_1w {best[1]:.4g}")
+    print(f"campaign_runs_per_s_2w {best[2]:.4g}")
+    print(f"campaign_speedup_2w {best[2] / best[1]:.3f}")
+    print(f"campaign_raw_runs_per_s_1p {raw1:.4g}")
+    print(f"campaign_raw_speedup_2p {raw2 / raw1:.3f}")
+    print(f"campaign_loadavg_1m {os.getloadavg()[0]:.2f}")
     print(f"campaign_run_sim_s {a.duration:.4g}")
     return 0
 

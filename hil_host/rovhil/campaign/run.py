@@ -7,12 +7,13 @@ import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from collections.abc import Iterator
 from typing import Any
 
-from .execute import Client, Progress, map_unordered
+from .execute import Client, Progress, SerialClient, map_unordered
 from .params import ParamInfo, list_params
 from .runner import (BASE_COLUMNS, METRIC_KEYS, STATUS_FAILED, STATUS_OK, base_row,
-                     binary_identity, run_one)
+                     binary_identity, run_chunk, run_one)
 from .spec import CampaignSpec, RunSpec, expand, varied_names
 from .store import is_csv, open_store
 
@@ -72,10 +73,41 @@ def _spec_json(spec: CampaignSpec) -> dict[str, Any]:
     return d
 
 
+def auto_chunk(n_runs: int, n_workers: int) -> int:
+    """Runs per task: enough to amortise the scheduler's per-task cost, few enough that every
+    worker gets at least about 4 tasks (load balance, early rows, little lost on a crash)."""
+    return max(1, min(8, n_runs // (4 * max(1, n_workers))))
+
+
+def execute_runs(client: Client, runs: list[RunSpec], exe: str, timeout: float,
+                 binary_id: str, chunk: int | None = None
+                 ) -> Iterator[tuple[int, dict[str, Any]]]:
+    """Run ``runs`` on ``client`` in chunks; yield ``(index into runs, row)`` as chunks finish.
+    A task that fails as a whole (a worker killed, ...) gives failed rows for its runs."""
+    # In-process there is no per-task cost to amortise: one run per task.
+    k = chunk or (1 if isinstance(client, SerialClient) else auto_chunk(len(runs),
+                                                                         client.n_workers))
+    starts = list(range(0, len(runs), k))
+    args = [(runs[i:i + k], str(exe), timeout, binary_id) for i in starts]
+    # Dask's own unique keys (pure=False): a resumed campaign on the same cluster must never
+    # get a result cached under a key of an earlier call.
+    for ci, rows, exc in map_unordered(client, run_chunk, args):
+        first = starts[ci]
+        if exc is not None:
+            rows = []
+            for r in args[ci][0]:
+                row = base_row(r, binary_id)
+                row.update(status=STATUS_FAILED,
+                           error=f"worker error: {type(exc).__name__}: {exc}"[:500])
+                rows.append(row)
+        for j, row in enumerate(rows):
+            yield first + j, row
+
+
 def run_campaign(spec: CampaignSpec, results: str | Path, client: Client, exe: str = DEFAULT_EXE,
                  fmt: str | None = None, limit: int | None = None, retry_failed: bool = False,
                  progress: bool = True, flush_rows: int = 50, flush_s: float = 10.0,
-                 log: Any = sys.stderr) -> CampaignResult:
+                 log: Any = sys.stderr, chunk: int | None = None) -> CampaignResult:
     """Run every run of ``spec`` not yet in ``results`` (at most ``limit`` of them)."""
     runs, varied, binary_id = plan(spec, exe)
     fixed = sorted(spec.fixed)
@@ -108,13 +140,7 @@ def run_campaign(spec: CampaignSpec, results: str | Path, client: Client, exe: s
     failed = 0
     t0 = time.perf_counter()
     try:
-        args = [(r, str(exe), spec.timeout, binary_id) for r in pending]
-        for i, row, exc in map_unordered(client, run_one, args,
-                                         keys=[f"rov-run-{r.key}" for r in pending]):
-            if exc is not None:  # the worker itself failed (killed, out of memory, ...)
-                row = base_row(pending[i], binary_id)
-                row.update(status=STATUS_FAILED, error=f"worker error: {type(exc).__name__}: "
-                           f"{exc}"[:500])
+        for _, row in execute_runs(client, pending, str(exe), spec.timeout, binary_id, chunk):
             store.append(row)
             ok = row["status"] == STATUS_OK
             failed += 0 if ok else 1

@@ -129,3 +129,11 @@ def run_one(run: RunSpec, exe: str, timeout: float, binary_id: str,
         return row
     row["status"] = STATUS_OK
     return row
+
+
+def run_chunk(runs: list[RunSpec], exe: str, timeout: float,
+              binary_id: str) -> list[dict[str, Any]]:
+    """Several runs in one task, one after the other: the per-task cost of the scheduler is
+    paid once per chunk (about 15 ms of Python per task across client, scheduler and worker,
+    against 50 ms for a 20 s rov_sil run)."""
+    return [run_one(r, exe, timeout, binary_id) for r in runs]

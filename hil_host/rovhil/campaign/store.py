@@ -2,14 +2,15 @@
 
 Parquet (default): RESULTS is a directory (a Parquet dataset that pyarrow, pandas, polars or
 DuckDB read as one table) of ``part-NNNNNN.parquet`` files. Every finished run is first
-appended to ``RESULTS/_journal.jsonl`` (one JSON line, flushed and fsync'ed), and the journal is
+appended to ``RESULTS/_journal.jsonl`` (one JSON line, flushed to the OS: it survives a crash
+or kill of the process; parts are fsync'ed), and the journal is
 turned into a new part every ``flush_rows`` rows or ``flush_s`` seconds and at the end; a part
 is written to a temporary name and renamed, so it is either whole or absent. On opening, rows
 left in the journal by a crash are recovered. Files starting with ``_`` are ignored by Parquet
 readers, so the journal never shows up as data.
 
 CSV (``--format csv`` or a RESULTS path ending in ``.csv``): one file, one row appended and
-flushed per run; its columns are fixed when the file is created (a half-written last line
+flushed (to the OS) per run; its columns are fixed when the file is created (a half-written last line
 after a crash is dropped on reading).
 
 A key can appear twice (``--retry-failed`` re-runs failed rows); readers keep the last row.
@@ -106,9 +107,10 @@ class ParquetStore:
         return dedupe_last(self._rows + self._buffer)
 
     def append(self, row: dict[str, Any]) -> None:
+        # flush() hands the line to the OS: it survives a crash or kill of this process. The
+        # fsync (against a power cut) is done per part, not per row: it costs milliseconds.
         self._journal.write(json.dumps(row) + "\n")
         self._journal.flush()
-        os.fsync(self._journal.fileno())
         self._buffer.append(row)
         if (len(self._buffer) >= self.flush_rows
                 or time.monotonic() - self._last_flush >= self.flush_s):
@@ -121,6 +123,8 @@ class ParquetStore:
             final = self.path / f"part-{n:06d}.parquet"
             tmp = self.path / f"_tmp-{n:06d}.parquet"
             pq.write_table(rows_to_table(self._buffer), tmp)
+            with open(tmp, "rb") as f:
+                os.fsync(f.fileno())
             os.replace(tmp, final)
             self._rows += self._buffer
             self._buffer = []
@@ -168,7 +172,6 @@ class CsvStore:
     def append(self, row: dict[str, Any]) -> None:
         self._w.writerow({k: ("" if v is None else v) for k, v in row.items()})
         self._f.flush()
-        os.fsync(self._f.fileno())
         self._rows.append(row)
 
     def flush(self) -> None:

@@ -47,9 +47,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-from .execute import Client, map_unordered, open_client
+from .execute import Client, open_client
 from .params import ParamInfo, fmt_value, list_params
-from .runner import STATUS_OK, binary_identity, run_one
+from .run import execute_runs
+from .runner import STATUS_OK, binary_identity
 from .spec import CONTROLLERS, RunSpec, parse_seeds
 
 MAIN_GAINS = {"hsmc": ("kd", "alpha", "gamma"), "sta": ("k1", "k2", "lambda"),
@@ -203,9 +204,9 @@ def _evaluate(client: Client, exe: str, binary_id: str, cfg: TuneConfig,
             jobs.append((run, exe, cfg.timeout, binary_id))
             where.append((ci, si))
     rows: list[list[dict[str, Any] | None]] = [[None] * len(seeds) for _ in candidates]
-    for i, row, exc in map_unordered(client, run_one, jobs):
+    for i, row in execute_runs(client, [j[0] for j in jobs], exe, cfg.timeout, binary_id):
         ci, si = where[i]
-        rows[ci][si] = row if exc is None else {"status": "failed", "error": str(exc)}
+        rows[ci][si] = row
     out = []
     for rs in rows:
         js = [obj.run_value(r or {}) for r in rs]
