@@ -567,3 +567,20 @@ def test_killed_campaign_loses_nothing_and_resumes(tmp_path: Path, fake_sil: Pat
     assert all(x["status"] == "ok" for x in rows)
     resumed = resumed_file.read_text().splitlines()
     assert len(resumed) == 6 - before  # the resume ran exactly the missing runs
+
+
+def test_cli_run_on_an_existing_scheduler(tmp_path: Path, fake_sil: Path, cluster,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """--scheduler tcp://HOST:PORT: the same campaign sent to a running Dask cluster."""
+    addr = cluster.cluster.scheduler_address
+    assert addr.startswith("tcp://")
+    out = tmp_path / "r.csv"
+    argv = ["run", "--rov-sil", str(fake_sil), "--controllers", "hsmc,sta", "--seeds", "1-3",
+            "--param", "current.va_mps=grid:0.2,0.6", "--scheduler", addr, "--out", str(out),
+            "--no-progress"]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "12 run(s)" in text and "| hsmc | 6 | 6 | 0 |" in text and "runs/s" in text
+    rows = read_rows(out)
+    assert len(rows) == 12 and {r["current.va_mps"] for r in rows} == {0.2, 0.6}
+    assert cluster.n_workers == 2  # the external cluster is still there after the run
