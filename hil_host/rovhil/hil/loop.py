@@ -115,7 +115,7 @@ class HilRun:
         self.speeds_meas = [0.0, 0.0, 0.0, 0.0]
         try:
             self._fd: int | None = bus.fileno()
-        except (NotImplementedError, AttributeError, OSError, ValueError):
+        except (NotImplementedError, AttributeError, OSError, ValueError, can.CanError):
             self._fd = None
         self.delayed: list[tuple[float, str, can.Message]] = []
         self.cycle_t: dict[int, float] = {}
