@@ -12,7 +12,7 @@ PY := $(VENV)/bin/python
 CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 .PHONY: all setup native native-asan native-release test test-c test-asan test-py test-fuzz test-target test-pil pil flash fuzz firmware \
-        lint sil sil-ablation bench clean help
+        lint sil sil-ablation hil bench clean help
 
 all: native
 
@@ -20,6 +20,7 @@ help:
 	@echo "make sil        run paper_helix for hsmc, sta, pid; table + figures in build/sil/"
 	@echo "make test       all tests (native, ASan+UBSan, firmware build, Python)"
 	@echo "make sil-ablation  truth feedback / INS only / INS+KF / no dead-zone compensation"
+	@echo "make hil        rig-less HIL (rov_board on a pty, emulated motors, lockstep): build/hil/"
 	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
 	@echo "make fuzz       libFuzzer targets, FUZZ_SECONDS each (default 60)"
 	@echo "make pil        firmware image in QEMU against the HIL host (lockstep), vs native HIL"
@@ -96,6 +97,10 @@ sil: native
 
 sil-ablation: native
 	tools/sil_ablation.sh
+
+# Rig-less HIL: rov_board on a pty, emulated motor drivers, lockstep; build/hil/<controller>/.
+hil: native
+	tools/hil.sh
 
 bench: native-release
 	tools/bench.sh
