@@ -435,10 +435,12 @@ static float ins_ph(const ins_t *s, const ins_hrow *h, float u[NX])
 }
 
 /* One scalar update of the error state dx (accumulated over the scalars of one measurement)
- * and P with the Joseph form for the computed gain K:
- *   P+ = (I - K h^T) P (I - K h^T)^T + K r K^T = P - K u^T - u K^T + s K K^T,  u = P h,
- * evaluated on one triangle and mirrored (exactly symmetric, and first-order insensitive to
- * round-off in K, unlike P - K u^T). */
+ * and P. With the optimal gain K = u / s (u = P h, s = h^T P h + r) the Joseph form
+ *   P+ = (I - K h^T) P (I - K h^T)^T + K r K^T = P - K u^T - u K^T + s K K^T
+ * equals P - u u^T / s exactly (u K^T = s K K^T). That form is evaluated on one triangle and
+ * mirrored: exactly symmetric, a third of the Joseph form's arithmetic (one multiply-add per
+ * element: the Cortex-M4 cycle budget), and positive definite in exact arithmetic; float32
+ * round-off is caught by ins_cov_condition()'s floors, which the one-hour test exercises. */
 static void ins_scalar_update(ins_t *s, const ins_hrow *h, float innov, float r, float dx[NX])
 {
     float u[NX], k[NX];
@@ -454,8 +456,9 @@ static void ins_scalar_update(ins_t *s, const ins_hrow *h, float innov, float r,
         dx[i] += k[i] * y;
     }
     for (int i = 0; i < NX; ++i) {
+        const float ki = k[i];
         for (int j = i; j < NX; ++j) {
-            const float pij = s->P[i][j] - k[i] * u[j] - u[i] * k[j] + sv * k[i] * k[j];
+            const float pij = s->P[i][j] - ki * u[j];
             s->P[i][j] = pij;
             s->P[j][i] = pij;
         }
