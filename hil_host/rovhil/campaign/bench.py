@@ -91,6 +91,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     # a shared machine another job's burst then spoils one measurement, not a configuration.
     sizes = sorted({1, 2, ncpu})
     best = {n: 0.0 for n in sizes}
+    raw1 = raw2 = 0.0
     for r in range(a.rounds):
         for n in sizes:
             c = open_client("local", n)
@@ -99,8 +100,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 best[n] = max(best[n], throughput(c, a.rov_sil, a.runs, a.duration, r))
             finally:
                 c.close()
-    raw1 = max(raw_throughput(a.rov_sil, 1, a.runs, a.duration) for _ in range(a.rounds))
-    raw2 = max(raw_throughput(a.rov_sil, 2, a.runs, a.duration) for _ in range(a.rounds))
+        raw1 = max(raw1, raw_throughput(a.rov_sil, 1, a.runs, a.duration))
+        raw2 = max(raw2, raw_throughput(a.rov_sil, 2, a.runs, a.duration))
     print(f"campaign_runs_per_s {best[ncpu]:.4g}")
     print(f"campaign_runs_per_s_1w {best[1]:.4g}")
     print(f"campaign_runs_per_s_2w {best[2]:.4g}")
