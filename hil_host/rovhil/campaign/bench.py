@@ -4,10 +4,13 @@
   default LocalCluster (one worker per core), from the first submission to the last row
   (the cluster's start-up and a warm-up run per worker are not counted); best of 3
   alternating rounds.
-- ``campaign_runs_per_s_1w`` / ``campaign_runs_per_s_2w`` and ``campaign_speedup_2w``: the
-  same campaign on one and on two workers, and their ratio (goal >= 1.8: runs are
-  independent processes). Runs go to the workers in chunks (rovhil.campaign.run.auto_chunk)
-  so the scheduler's per-task cost is paid once per chunk.
+- ``campaign_runs_per_s_1w`` / ``campaign_runs_per_s_2w`` and ``campaign_speedup_2w``: a
+  campaign of full paper_helix runs (100 s, as in the robustness study) on one and on two
+  workers, and their ratio (goal >= 1.8: runs are independent processes). With the
+  native-release rov_sil a 20 s run takes about 17 ms, of the order of the orchestration's
+  5 ms per run, so short runs measure the Python around the runs more than the scaling.
+  Runs go to the workers in chunks (rovhil.campaign.run.auto_chunk), so the scheduler's
+  per-task cost is paid once per chunk.
 - ``campaign_raw_runs_per_s_1p`` and ``campaign_raw_speedup_2p``: one vs two plain shell loops
   of rov_sil, i.e. the parallelism the machine offers right now, and ``campaign_loadavg_1m``:
   on a shared machine other jobs lower the speed-ups; compare the two.
@@ -77,6 +80,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--runs", type=int, default=90, help="runs per measurement (default 90)")
     p.add_argument("--duration", type=float, default=20.0,
                    help="simulated seconds per run (default 20)")
+    p.add_argument("--speedup-runs", type=int, default=60,
+                   help="runs per speed-up measurement (default 60)")
+    p.add_argument("--speedup-duration", type=float, default=100.0,
+                   help="simulated seconds per run for the speed-up (default 100: the full "
+                        "paper_helix, as in the robustness study)")
     p.add_argument("--rounds", type=int, default=3,
                    help="alternating measurements, best of each (default 3)")
     a = p.parse_args(argv)
@@ -89,27 +97,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     ncpu = os.cpu_count() or 1
     # Measured alternately, a fresh cluster each time, best of --rounds per configuration: on
     # a shared machine another job's burst then spoils one measurement, not a configuration.
-    sizes = sorted({1, 2, ncpu})
-    best = {n: 0.0 for n in sizes}
+    short = {ncpu: 0.0}
+    best = {1: 0.0, 2: 0.0}
     raw1 = raw2 = 0.0
     for r in range(a.rounds):
-        for n in sizes:
+        for n, dur, runs, table in [(ncpu, a.duration, a.runs, short),
+                                    (1, a.speedup_duration, a.speedup_runs, best),
+                                    (2, a.speedup_duration, a.speedup_runs, best)]:
             c = open_client("local", n)
             try:
-                warm(c, a.rov_sil, a.duration)
-                best[n] = max(best[n], throughput(c, a.rov_sil, a.runs, a.duration, r))
+                warm(c, a.rov_sil, dur)
+                table[n] = max(table[n], throughput(c, a.rov_sil, runs, dur, r))
             finally:
                 c.close()
-        raw1 = max(raw1, raw_throughput(a.rov_sil, 1, a.runs, a.duration))
-        raw2 = max(raw2, raw_throughput(a.rov_sil, 2, a.runs, a.duration))
-    print(f"campaign_runs_per_s {best[ncpu]:.4g}")
+        raw1 = max(raw1, raw_throughput(a.rov_sil, 1, a.speedup_runs, a.speedup_duration))
+        raw2 = max(raw2, raw_throughput(a.rov_sil, 2, a.speedup_runs, a.speedup_duration))
+    print(f"campaign_runs_per_s {short[ncpu]:.4g}")
+    print(f"campaign_run_sim_s {a.duration:.4g}")
     print(f"campaign_runs_per_s_1w {best[1]:.4g}")
     print(f"campaign_runs_per_s_2w {best[2]:.4g}")
     print(f"campaign_speedup_2w {best[2] / best[1]:.3f}")
+    print(f"campaign_speedup_run_sim_s {a.speedup_duration:.4g}")
     print(f"campaign_raw_runs_per_s_1p {raw1:.4g}")
     print(f"campaign_raw_speedup_2p {raw2 / raw1:.3f}")
     print(f"campaign_loadavg_1m {os.getloadavg()[0]:.2f}")
-    print(f"campaign_run_sim_s {a.duration:.4g}")
     return 0
 
 
