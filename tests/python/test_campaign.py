@@ -273,8 +273,8 @@ def _fake_spec(**camp: object) -> CampaignSpec:
     return spec_from_dict(doc)
 
 
-def test_failed_runs_are_rows_and_resume_runs_nothing_twice(tmp_path: Path, fake_sil: Path,
-                                                            monkeypatch: pytest.MonkeyPatch) -> None:
+def test_failed_runs_are_rows_and_resume_runs_nothing_twice(
+        tmp_path: Path, fake_sil: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     count = tmp_path / "count.txt"
     monkeypatch.setenv("FAKE_SIL_COUNT", str(count))
     out = tmp_path / "r.parquet"

@@ -144,7 +144,8 @@ class Progress:
 
 
 def map_unordered(client: Client, fn: Callable[..., Any], arg_tuples: Sequence[tuple[Any, ...]],
-                  keys: Sequence[str] | None = None) -> Iterator[tuple[int, Any, BaseException | None]]:
+                  keys: Sequence[str] | None = None
+                  ) -> Iterator[tuple[int, Any, BaseException | None]]:
     """Submit ``fn(*args)`` for every tuple; yield ``(i, result, exception)`` as they finish.
     On an exception in the caller (Ctrl-C), the tasks still pending are cancelled."""
     futures = []

@@ -195,7 +195,8 @@ def spec_from_dict(doc: Mapping[str, Any], base: Path | None = None,
     c = dict(doc.get("campaign", {}))
     bad = set(c) - _CAMPAIGN_KEYS
     if bad:
-        raise ValueError(f"[campaign]: unknown keys {sorted(bad)} (known: {sorted(_CAMPAIGN_KEYS)})")
+        raise ValueError(f"[campaign]: unknown keys {sorted(bad)} "
+                         f"(known: {sorted(_CAMPAIGN_KEYS)})")
     spec = CampaignSpec(name=str(c.get("name", name)))
     if "scenarios" in c or "scenario" in c:
         spec.scenarios = [_resolve_path(s, base) for s in _as_list(c.get("scenarios",

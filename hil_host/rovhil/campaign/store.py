@@ -10,8 +10,8 @@ left in the journal by a crash are recovered. Files starting with ``_`` are igno
 readers, so the journal never shows up as data.
 
 CSV (``--format csv`` or a RESULTS path ending in ``.csv``): one file, one row appended and
-flushed (to the OS) per run; its columns are fixed when the file is created (a half-written last line
-after a crash is dropped on reading).
+flushed (to the OS) per run; its columns are fixed when the file is created (a half-written
+last line after a crash is dropped on reading).
 
 A key can appear twice (``--retry-failed`` re-runs failed rows); readers keep the last row.
 """

@@ -19,8 +19,8 @@ Procedure (docs/campaigns.md, "Tuning"):
   ``per-dof`` has one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed
   so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
   equivalent PID gains kp = Kd (alpha + gamma), ki = Kd alpha gamma reach much further than
-  x10 of PID's own nominal gains, and PID's ki ended at the edge of that box); a zero nominal gain is replaced by the geometric
-  mean of the family's FALLBACK bounds. HSMC's k and phi (switching gain, boundary layer),
+  x10 of PID's own nominal gains, and PID's ki ended at the edge of that box); a zero
+  nominal gain is replaced by the geometric mean of the family's FALLBACK bounds. HSMC's k and phi (switching gain, boundary layer),
   STA's vmax and the integrator limits stay at their nominal values.
 - Optimiser: Optuna's TPE sampler (multivariate, seeded); the first trial is the nominal
   gains (multiplier 1); trials are asked in fixed batches (default 8), evaluated in parallel
