@@ -12,7 +12,7 @@ PY := $(VENV)/bin/python
 CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 .PHONY: all setup native native-asan native-release test test-c test-asan test-py test-fuzz test-target test-pil pil flash fuzz firmware \
-        lint sil sil-ablation hil bench clean help
+        lint sil sil-ablation hil tune campaign bench clean help
 
 all: native
 
@@ -21,6 +21,8 @@ help:
 	@echo "make test       all tests (native, ASan+UBSan, firmware build, Python)"
 	@echo "make sil-ablation  truth feedback / INS only / INS+KF / no dead-zone compensation"
 	@echo "make hil        rig-less HIL (rov_board on a pty, emulated motors, lockstep): build/hil/"
+	@echo "make tune       rov-tune hsmc, sta, pid (same budget) -> build/tune/gains.ini"
+	@echo "make campaign   robustness study (1,020 runs) + report -> build/campaigns/"
 	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
 	@echo "make fuzz       libFuzzer targets, FUZZ_SECONDS each (default 60)"
 	@echo "make pil        firmware image in QEMU against the HIL host (lockstep), vs native HIL"
@@ -97,6 +99,16 @@ sil: native
 
 sil-ablation: native
 	tools/sil_ablation.sh
+
+# Fair tuning: rov-tune for hsmc, sta and pid with the same objective, budget and seeds.
+# The committed gains (hil_host/campaigns/gains/tuned.ini, used by make sil) came from this.
+tune: native
+	$(VENV)/bin/rov-tune --controller all --out build/tune
+
+# The robustness study of docs/campaigns.md (1,020 runs on a Dask LocalCluster) and its report.
+campaign: native
+	$(VENV)/bin/rov-campaign run hil_host/campaigns/robustness.toml --out build/campaigns/robustness.parquet
+	$(VENV)/bin/rov-campaign report build/campaigns/robustness.parquet --out build/campaigns/robustness_report
 
 # Rig-less HIL: rov_board on a pty, emulated motor drivers, lockstep; build/hil/<controller>/.
 hil: native
