@@ -135,3 +135,19 @@ def test_regression_against_committed_metrics(rov_sil: pathlib.Path,
         for k, v in keys.items():
             assert got[c][k] == pytest.approx(v, rel=1e-6, abs=1e-9), (
                 f"{c} {k}: behaviour changed; if intended, regenerate (see the module doc)")
+
+
+@pytest.mark.parametrize("controller", ["hsmc", "sta", "pid"])
+def test_c_metrics_agree_with_the_python_analysis(rov_sil: pathlib.Path, tmp_path: pathlib.Path,
+                                                  controller: str) -> None:
+    """The metrics are implemented twice on purpose: in C (rov_sil writes metrics.json) and in
+    numpy (rovhil.analysis, for HIL logs). Each checks the other on a real run of 25 s (past
+    the first current step, so rmse_pos is defined). The tolerance is that of the log's 6
+    significant digits."""
+    from rovhil.analysis import check_metrics, compute_metrics
+    from rovhil.runlog import load_run
+
+    _metrics(rov_sil, tmp_path / controller, controller)
+    run = load_run(tmp_path / controller)
+    problems = check_metrics(compute_metrics(run), run.metrics, rtol=2e-4, atol=1e-6)
+    assert not problems, problems
