@@ -16,7 +16,8 @@ run() { local name=$1; shift; "$sil" --scenario paper_helix --controller hsmc --
 run ins_kf
 run truth --truth-feedback
 run ins_only --no-kf
-run no_dz_comp --set thrmap.dz_comp=0
+# Without compensation: the map assumes no dead zone (the plant still has it).
+run no_dz_comp --set thrmap.dz_pos=0 --set thrmap.dz_neg=0
 .venv/bin/python - "$out" <<'PY'
 import json, sys, pathlib
 out = pathlib.Path(sys.argv[1])
