@@ -106,9 +106,13 @@ tune: native
 	$(VENV)/bin/rov-tune --controller all --out build/tune
 
 # The robustness study of docs/campaigns.md (1,020 runs on a Dask LocalCluster) and its report.
+# Results are resumable (a re-run skips finished runs); the directory is named by the gains
+# file and the rov_sil binary so a report never mixes runs of different gains or firmware.
 campaign: native
-	$(VENV)/bin/rov-campaign run hil_host/campaigns/robustness.toml --out build/campaigns/robustness.parquet
-	$(VENV)/bin/rov-campaign report build/campaigns/robustness.parquet --out build/campaigns/robustness_report
+	@id=$$(cat hil_host/campaigns/gains/tuned.ini build/native/bin/rov_sil | sha256sum | cut -c1-12); \
+	  out=build/campaigns/robustness-$$id; \
+	  $(VENV)/bin/rov-campaign run hil_host/campaigns/robustness.toml --out $$out.parquet && \
+	  $(VENV)/bin/rov-campaign report $$out.parquet --out $${out}_report
 
 # Rig-less HIL: rov_board on a pty, emulated motor drivers, lockstep; build/hil/<controller>/.
 hil: native
