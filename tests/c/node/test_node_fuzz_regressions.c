@@ -28,7 +28,8 @@ static size_t replay_dir(const char *dir_path, bool *reached_tracking)
             continue;
         }
         char path[1024];
-        (void)snprintf(path, sizeof path, "%s/%s", dir_path, e->d_name);
+        const int np = snprintf(path, sizeof path, "%s/%.255s", dir_path, e->d_name);
+        assert_true(np > 0 && (size_t)np < sizeof path);
         FILE *f = fopen(path, "rb");
         assert_non_null(f);
         const size_t len = fread(s_buf, 1, sizeof s_buf, f);
