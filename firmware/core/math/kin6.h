@@ -11,8 +11,8 @@
  * T is singular at theta = +-pi/2. T^-1 is not:
  *   T^-1 = [[1, 0, -stheta], [0, cphi, ctheta sphi], [0, -sphi, ctheta cphi]],
  * so kin6_jinv_mul() is exact everywhere. The functions that need T (kin6_j_mul,
- * kin6_jt_mul, kin6_j_matrix) replace cos(theta) by +-KIN6_COS_THETA_MIN (same sign) when
- * |cos(theta)| < KIN6_COS_THETA_MIN (theta within about 0.57 deg of +-90 deg), return
+ * kin6_jt_mul, kin6_j_matrix) replace cosf(theta) by +-KIN6_COS_THETA_MIN (same sign) when
+ * |cosf(theta)| < KIN6_COS_THETA_MIN (theta within about 0.57 deg of +-90 deg), return
  * KIN6_CLAMPED, and stay finite. An ROV with 4 thrusters never goes there (pitch is passively
  * stable); the clamp only keeps the numbers finite if an estimate does.
  *

@@ -47,7 +47,7 @@ quatf quat_from_rotvec(vec3f rv)
 {
     const float a2 = v3_dot(rv, rv);
     float w;
-    float k; /* sin(a/2) / a */
+    float k; /* sinf(a/2) / a */
     if (a2 < 1e-6f) {
         w = 1.0f - a2 / 8.0f;
         k = 0.5f - a2 / 48.0f;
@@ -122,11 +122,11 @@ euler3f euler_from_rot(const mat3f *r)
     euler3f e;
     const float s = fminf(fmaxf(-m[2][0], -1.0f), 1.0f);
     e.theta = asinf(s);
-    /* cos(theta)^2 = m20^2 complement; below ~1e-6 the roll/yaw split is numerically lost. */
+    /* cosf(theta)^2 = 1 - m20^2; below ~1e-10 the roll/yaw split is numerically lost. */
     const float c2 = m[2][1] * m[2][1] + m[2][2] * m[2][2];
     if (c2 < 1e-10f) {
         e.phi = 0.0f;
-        /* With phi = 0: m01 = -sin(psi), m11 = cos(psi) (for either sign of theta). */
+        /* With phi = 0: m01 = -sinf(psi), m11 = cosf(psi) (for either sign of theta). */
         e.psi = atan2f(-m[0][1], m[1][1]);
     } else {
         e.phi = atan2f(m[2][1], m[2][2]);
