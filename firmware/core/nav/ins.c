@@ -441,10 +441,22 @@ static float ins_ph(const ins_t *s, const ins_hrow *h, float u[NX])
  * mirrored: exactly symmetric, a third of the Joseph form's arithmetic (one multiply-add per
  * element: the Cortex-M4 cycle budget), and positive definite in exact arithmetic; float32
  * round-off is caught by ins_cov_condition()'s floors, which the one-hour test exercises. */
-static void ins_scalar_update(ins_t *s, const ins_hrow *h, float innov, float r, float dx[NX])
+/* u_pre: P h when the caller has it for the current P (the gate computed it), else NULL. */
+static void ins_scalar_update(ins_t *s, const ins_hrow *h, const float *u_pre, float innov,
+                              float r, float dx[NX])
 {
     float u[NX], k[NX];
-    const float sv = ins_ph(s, h, u) + r;
+    float hph;
+    if (u_pre != NULL) {
+        memcpy(u, u_pre, sizeof u);
+        hph = 0.0f;
+        for (int j = 0; j < h->n; ++j) {
+            hph += h->val[j] * u[h->idx[j]];
+        }
+    } else {
+        hph = ins_ph(s, h, u);
+    }
+    const float sv = hph + r;
     const float inv = 1.0f / sv;
     float hdx = 0.0f;
     for (int j = 0; j < h->n; ++j) {
@@ -598,13 +610,14 @@ int ins_update_dvl(ins_t *s, const float v_body_mps[3], float t_s)
     /* Sequential scalar updates: R is diagonal, so this equals the vector update. */
     float dx[NX] = {0};
     for (int i = 0; i < 3; ++i) {
-        ins_scalar_update(s, &h[i], y[i], rr, dx);
+        /* The gate's P h is still valid for the first row only (P changes after it). */
+        ins_scalar_update(s, &h[i], (i == 0) ? u[0] : NULL, y[i], rr, dx);
     }
     ins_finish_update(s, INS_SENSOR_DVL, dx);
     return INS_ACCEPTED;
 }
 
-/* Scalar sensor: gate on y^2 / (h P h^T + r), then one Joseph update. */
+/* Scalar sensor: gate on y^2 / (h P h^T + r), then one scalar update. */
 static int ins_scalar_sensor(ins_t *s, int sensor, const ins_hrow *h, float y, float r)
 {
     float u[NX];
@@ -618,7 +631,7 @@ static int ins_scalar_sensor(ins_t *s, int sensor, const ins_hrow *h, float y, f
         return INS_REJECTED_GATE;
     }
     float dx[NX] = {0};
-    ins_scalar_update(s, h, y, r, dx);
+    ins_scalar_update(s, h, u, y, r, dx);
     ins_finish_update(s, sensor, dx);
     return INS_ACCEPTED;
 }
