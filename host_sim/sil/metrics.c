@@ -67,9 +67,11 @@ static void fft(double *re, double *im, size_t n)
     }
     for (size_t len = 2; len <= n; len <<= 1) {
         const double ang = -2.0 * METRICS_PI / (double)len;
-        for (size_t i = 0; i < n; i += len) {
-            for (size_t k = 0; k < len / 2; ++k) {
-                const double wr = cos(ang * (double)k), wi = sin(ang * (double)k);
+        /* Twiddle k is the same for every block i of this stage: n - 1 trig pairs per FFT
+         * instead of (n / 2) log2(n). */
+        for (size_t k = 0; k < len / 2; ++k) {
+            const double wr = cos(ang * (double)k), wi = sin(ang * (double)k);
+            for (size_t i = 0; i < n; i += len) {
                 const size_t a = i + k, b = i + k + len / 2;
                 const double xr = re[b] * wr - im[b] * wi;
                 const double xi = re[b] * wi + im[b] * wr;

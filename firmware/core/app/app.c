@@ -345,10 +345,13 @@ static void app_filter_nu(app_t *a, const float nu[6], float dt)
         a->nu_filt_init = true;
         return;
     }
+    /* One coefficient per group (2 expf per cycle, not 6). */
+    const float fv = a->p.app.vel_lpf_hz, fr = a->p.app.rate_lpf_hz;
+    const float kv = (fv > 0.0f) ? 1.0f - expf(-2.0f * ROV_PI_F * fv * dt) : 1.0f;
+    const float kr = (fr > 0.0f) ? 1.0f - expf(-2.0f * ROV_PI_F * fr * dt) : 1.0f;
     for (int i = 0; i < 6; ++i) {
-        const float f = (i < 3) ? a->p.app.vel_lpf_hz : a->p.app.rate_lpf_hz;
-        if (f > 0.0f) {
-            const float k = 1.0f - expf(-2.0f * ROV_PI_F * f * dt);
+        const float k = (i < 3) ? kv : kr;
+        if (k < 1.0f) {
             a->nu_filt[i] += k * (nu[i] - a->nu_filt[i]);
         } else {
             a->nu_filt[i] = nu[i];
@@ -397,7 +400,6 @@ void app_cycle(app_t *a, float t_s, app_output *out)
         if (a->p.app.auto_start >= 0.5f) {
             (void)app_start(a, t_s);
         }
-        ins_get_output(&a->ins, &out->nav);
     }
 
     if (a->mode == APP_MODE_TRACKING) {
