@@ -43,6 +43,9 @@ typedef struct {
     double duration_s;
     double rate_hz;
     double x0_m, y0_m, z0_m, psi0_deg;
+    /* 1: the current schedule's t = 0 is the start of tracking (the paper's trajectory time,
+     * Eq. 41), so the plant's current.t0_s becomes an offset from it; 0: plant time. */
+    double current_from_tracking;
 } sil_settings;
 
 static void sil_err(sil_result *r, const char *fmt, ...)
@@ -260,6 +263,7 @@ static int apply_sil_setting(sil_settings *st, const sil_kv *kv, sil_result *r)
         {"y0_m", &st->y0_m, -1e4, 1e4},
         {"z0_m", &st->z0_m, -1e4, 1e4},
         {"psi0_deg", &st->psi0_deg, -360.0, 360.0},
+        {"current_from_tracking", &st->current_from_tracking, 0.0, 1.0},
     };
     for (size_t i = 0; i < sizeof num / sizeof num[0]; ++i) {
         if (strcmp(key, num[i].key) == 0) {
@@ -273,12 +277,34 @@ static int apply_sil_setting(sil_settings *st, const sil_kv *kv, sil_result *r)
                         num[i].min, num[i].max);
                 return -1;
             }
+            if (num[i].dst == &st->current_from_tracking && !(v <= 0.0 || v >= 1.0)) {
+                sil_err(r, "%s: %s must be 0 or 1, not '%s'", kv->origin, kv->name, kv->value);
+                return -1;
+            }
             *num[i].dst = v;
             return 0;
         }
     }
     sil_err(r, "%s: unknown parameter '%s' (see rov_sil --list-params)", kv->origin, kv->name);
     return -1;
+}
+
+/* With sil.current_from_tracking, the current schedule (Eq. 41 or the segments) counts from the
+ * start of tracking, as the paper's trajectory time does: the plant's current.t0_s, as
+ * configured, becomes an offset from that instant. */
+static int current_from_tracking_start(rovplant *plant, const sil_settings *st, double t_track0,
+                                       sil_result *r)
+{
+    double offset = 0.0;
+    if (st->current_from_tracking < 0.5) {
+        return 0;
+    }
+    if (rovplant_get_param(plant, "current.t0_s", &offset) != 0 ||
+        rovplant_set_param(plant, "current.t0_s", t_track0 + offset) != 0) {
+        sil_err(r, "cannot move the current schedule to the start of tracking (current.t0_s)");
+        return -1;
+    }
+    return 0;
 }
 
 /* Firmware first (names are unique across sections), then the plant. */
@@ -336,6 +362,7 @@ static int sil_prepare(const sil_options *o, sil_setup *su, sil_result *r)
     su->st.duration_s = 100.0;
     su->st.rate_hz = 200.0;
     su->st.z0_m = 2.0;
+    su->st.current_from_tracking = 1.0;
 
     const int kind = ctrl_kind_from_name(o->controller ? o->controller : "hsmc");
     if (kind < 0) {
@@ -602,6 +629,9 @@ int sil_run(const sil_options *o, sil_result *r)
         }
         if (t_track0 < 0.0) {
             t_track0 = t;
+            if (current_from_tracking_start(su.plant, &su.st, t, r) < 0) {
+                goto out;
+            }
         }
         double speed[4], thrust[4], cur[3];
         rovplant_get_thruster_speed(su.plant, speed);
@@ -663,6 +693,7 @@ int sil_list_params(const sil_options *o, FILE *f, sil_result *r)
     fprintf(f, "sil.rate_hz %g Hz [10, 2000]\n", su.st.rate_hz);
     fprintf(f, "sil.x0_m %g m\nsil.y0_m %g m\nsil.z0_m %g m\nsil.psi0_deg %g deg\n", su.st.x0_m,
             su.st.y0_m, su.st.z0_m, su.st.psi0_deg);
+    fprintf(f, "sil.current_from_tracking %g - [0, 1]\n", su.st.current_from_tracking);
     for (size_t i = 0; i < app_param_count(); ++i) {
         const char *n, *u;
         float v, lo, hi;

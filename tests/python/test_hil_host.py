@@ -123,6 +123,10 @@ def test_scenario_splits_plant_firmware_and_runner_settings() -> None:
         load_scenario("paper_helix", ["hsmc.kd.x=abc"])
     with pytest.raises(ScenarioError, match="built-in"):
         load_scenario("no_such_scenario")
+    assert load_scenario("paper_helix").current_from_tracking == 1.0
+    assert load_scenario("paper_helix", ["sil.current_from_tracking=0"]).current_from_tracking == 0
+    with pytest.raises(ScenarioError, match="must be 0 or 1"):
+        load_scenario("paper_helix", ["sil.current_from_tracking=0.5"])
 
 
 def test_inject_syntax() -> None:
@@ -209,6 +213,29 @@ def _run(tmp_path: Path, name: str, duration: float = 2.0, faults: list[str] | N
             frames.append(msg)
         spy_bus.shutdown()
     return m, fb, frames
+
+
+@pytest.mark.parametrize("from_tracking", [1.0, 0.0])
+def test_current_schedule_counts_from_the_start_of_tracking(tmp_path: Path,
+                                                            from_tracking: float) -> None:
+    # As in rov_sil: Eq. 41's t = 0 is the first tracking cycle, plus current.t0_s.
+    ch = f"hil-cur-{uuid.uuid4().hex[:8]}"
+    fb = FakeBoard(ch)
+    fb.start()
+    bus = can.Bus(interface="virtual", channel=ch)
+    sc = load_scenario("paper_helix", ["sil.duration_s=0.5", "current.t0_s=1.5",
+                                       f"sil.current_from_tracking={from_tracking:g}"])
+    cfg = RunConfig(scenario=sc, out_dir=tmp_path / "c", lockstep=True, seed=1,
+                    param_ids={k: (3, i) for i, k in enumerate(sc.firmware)}, quiet=True)
+    try:
+        run = HilRun(cfg, bus)
+        run.run()
+        t0 = run.current_t0_s
+    finally:
+        fb.stop()
+        bus.shutdown()
+    assert run.t_track0 is not None and run.t_track0 > 0.0
+    assert t0 == pytest.approx(1.5 + (run.t_track0 if from_tracking else 0.0), abs=1e-12)
 
 
 def test_lockstep_run_writes_the_sil_outputs(tmp_path: Path) -> None:

@@ -65,6 +65,7 @@ def test_set_changes_the_listed_value(rov_sil: pathlib.Path) -> None:
         (["--set", "hsmc.kd.x=nan"], "not a number"),
         (["--set", "novalue"], "expected section.key=value"),
         (["--controller", "lqr"], "unknown controller"),
+        (["--set", "sil.current_from_tracking=0.5"], "must be 0 or 1"),
     ],
 )
 def test_bad_input_gives_a_clear_error(rov_sil: pathlib.Path, tmp_path: pathlib.Path,
@@ -111,6 +112,29 @@ def test_outputs_have_the_contracted_columns_and_keys(rov_sil: pathlib.Path,
     assert len(rows) == pytest.approx(25 * 200, abs=2)  # one row per 200 Hz cycle
     # Tracking starts after the INS alignment, then lasts --duration.
     assert float(rows[-1]["t"]) - float(rows[0]["t"]) == pytest.approx(25.0, abs=0.02)
+
+
+def _current_onset(log: pathlib.Path) -> tuple[float, float]:
+    """(first tracking time, first time the north current is on) from a log.csv."""
+    with open(log) as f:
+        rows = list(csv.DictReader(f))
+    on = next(float(r["t"]) for r in rows if float(r["cur_n"]) > 0.0)
+    return float(rows[0]["t"]), on
+
+
+@pytest.mark.parametrize("from_tracking", ["1", "0"])
+def test_eq41_current_counts_from_the_start_of_tracking(rov_sil: pathlib.Path,
+                                                        tmp_path: pathlib.Path,
+                                                        from_tracking: str) -> None:
+    # Eq. 41 is in the paper's trajectory time: 0.5 m/s north from 20 s after the start, not
+    # 20 s of plant time (which includes the INS alignment). sil.current_from_tracking = 0
+    # keeps plant time, and current.t0_s shifts the schedule from either origin.
+    _metrics(rov_sil, tmp_path / "a", "hsmc", 1, "24", "--set",
+             f"sil.current_from_tracking={from_tracking}", "--set", "current.t0_s=1.5")
+    t0, on = _current_onset(tmp_path / "a" / "log.csv")
+    assert t0 > 1.0  # alignment first
+    origin = t0 if from_tracking == "1" else 0.0
+    assert on - origin == pytest.approx(21.5, abs=0.006)  # one 200 Hz cycle
 
 
 def test_same_seed_same_run_different_seed_different_noise(rov_sil: pathlib.Path,

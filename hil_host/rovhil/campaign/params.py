@@ -71,14 +71,18 @@ def parse_list_params(text: str) -> dict[str, ParamInfo]:
 
 
 def list_params(
-    exe: str | Path, scenario: str | None = None, controller: str | None = None
+    exe: str | Path, scenario: str | None = None, controller: str | None = None,
+    gains: str | Path | None = None,
 ) -> dict[str, ParamInfo]:
-    """Run ``exe --list-params`` (for ``scenario``/``controller`` if given) and parse it."""
+    """Run ``exe --list-params`` (for ``scenario``/``controller``/``--gains`` if given) and
+    parse it."""
     cmd = [str(exe), "--list-params"]
     if scenario:
         cmd += ["--scenario", scenario]
     if controller:
         cmd += ["--controller", controller]
+    if gains:
+        cmd += ["--gains", str(gains)]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     if r.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({r.returncode}): {r.stderr.strip()}")

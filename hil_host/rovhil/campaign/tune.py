@@ -16,7 +16,7 @@ Procedure (docs/campaigns.md, "Tuning"):
   ``k1, k2, lambda``, PID ``kp, ki, kd``, as log-space *multipliers* of the nominal gains:
   ``grouped`` (default) has one multiplier for the translational axes x, y, z (keeping the
   nominal ratios between axes) and one for yaw psi: 6 dimensions for every controller;
-  ``per-dof`` has one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed
+  ``axes`` one for x and y, one for heave z and one for yaw (9); ``per-dof`` one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed
   so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
   equivalent PID gains kp = Kd (alpha + gamma), ki = Kd alpha gamma reach much further than
   x10 of PID's own nominal gains, and PID's ki ended at the edge of that box); a zero
@@ -56,6 +56,14 @@ from .spec import CONTROLLERS, RunSpec, parse_seeds
 MAIN_GAINS = {"hsmc": ("kd", "alpha", "gamma"), "sta": ("k1", "k2", "lambda"),
               "pid": ("kp", "ki", "kd")}
 TRANS, YAW = ("x", "y", "z"), ("psi",)
+# How the axes share a multiplier per gain family. ``axes`` separates heave from the
+# horizontal plane: z has its own thruster (T4), about three times the added mass of x and y
+# and no coupling to yaw, so one translational gain set is a compromise between them.
+GROUPINGS: dict[str, list[tuple[str, tuple[str, ...]]]] = {
+    "grouped": [("trans", TRANS), ("psi", YAW)],
+    "axes": [("xy", ("x", "y")), ("z", ("z",)), ("psi", YAW)],
+    "per-dof": [(a, (a,)) for a in TRANS + YAW],
+}
 # Log-space bounds used when a gain's nominal value is zero (or missing): (low, high).
 FALLBACK = {
     "hsmc.kd": (10.0, 5000.0), "hsmc.alpha": (0.05, 20.0), "hsmc.gamma": (0.005, 10.0),
@@ -123,8 +131,9 @@ def search_space(controller: str, known: dict[str, ParamInfo], grouping: str = "
     1/span and span and clipped so that every gain stays inside rov_sil's range."""
     if controller not in MAIN_GAINS:
         raise ValueError(f"unknown controller {controller!r}")
-    groups = ([("trans", TRANS), ("psi", YAW)] if grouping == "grouped"
-              else [(a, (a,)) for a in TRANS + YAW])
+    if grouping not in GROUPINGS:
+        raise ValueError(f"unknown grouping {grouping!r} (one of {', '.join(GROUPINGS)})")
+    groups = GROUPINGS[grouping]
     dims = []
     for fam in MAIN_GAINS[controller]:
         for gname, axes in groups:
@@ -189,6 +198,9 @@ class TuneConfig:
     sampler_seed: int = 0
     timeout: float = 300.0
     fixed: dict[str, float] = field(default_factory=dict)
+    # A gains file (rov_sil --gains) whose values replace the nominal gains as the centre of
+    # the search box: a second, local stage after a first tuning (make tune).
+    start: str | None = None
 
 
 def _evaluate(client: Client, exe: str, binary_id: str, cfg: TuneConfig,
@@ -242,7 +254,7 @@ def tune(cfg: TuneConfig, client: Client, exe: str, obj: Objective, out: str | P
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     t0 = time.perf_counter()
     binary_id = binary_identity(exe)
-    known = list_params(exe, scenario=cfg.scenario, controller=cfg.controller)
+    known = list_params(exe, scenario=cfg.scenario, controller=cfg.controller, gains=cfg.start)
     dims = search_space(cfg.controller, known, cfg.grouping, cfg.span)
     n_trials = max(1, cfg.budget // len(cfg.seeds))
     dist = {d.name: optuna.distributions.FloatDistribution(d.low, d.high, log=True)
@@ -333,7 +345,9 @@ def render_record(rec: dict[str, Any]) -> str:
         f"SIL evaluations (+ {b['baseline_evaluations']} for the nominal gains, "
         f"{b['validation_evaluations']} for validation); batches of "
         f"{cfg['batch']}; sampler {cfg['sampler']} seed {cfg['sampler_seed']}; grouping "
-        f"{cfg['grouping']}; span x/÷ {cfg['span']:g}",
+        f"{cfg['grouping']}; span x/÷ {cfg['span']:g}"
+        + (f"; centred on the gains in {cfg['start']} (they take the place of the nominal "
+           "gains below)" if cfg.get("start") else ""),
         f"- rov_sil {rec['rov_sil']['path']} ({rec['rov_sil']['id']}), Optuna {rec['optuna']}, "
         f"{rec['wall_s']:.0f} s", "",
         "| | J (tuning seeds) | J (validation seeds) |", "| --- | ---: | ---: |",
@@ -388,10 +402,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=int, default=240,
                    help="SIL evaluations for the search = trials x seeds (default 240)")
     p.add_argument("--batch", type=int, default=8, help="trials evaluated together (default 8)")
-    p.add_argument("--grouping", choices=["grouped", "per-dof"], default="grouped",
-                   help="grouped: one value for x,y,z and one for psi per gain (default)")
+    p.add_argument("--grouping", choices=list(GROUPINGS), default="grouped",
+                   help="grouped: one value for x,y,z and one for psi per gain (default); "
+                        "axes: one for x,y, one for z, one for psi; per-dof: one per axis")
     p.add_argument("--span", type=float, default=30.0,
                    help="search nominal/SPAN .. nominal*SPAN in log space (default 30)")
+    p.add_argument("--start", metavar="FILE",
+                   help="gains file (rov_sil --gains) to centre the search on instead of the "
+                        "nominal gains, e.g. a first tuning's build/tune/gains.ini")
     p.add_argument("--sampler", choices=["tpe", "random", "cmaes"], default="tpe")
     p.add_argument("--sampler-seed", type=int, default=0)
     p.add_argument("--iae-ref", type=float, default=0.02, help="m (default 0.02)")
@@ -422,6 +440,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         for s in a.set:
             k, _, v = s.partition("=")
             fixed[k.strip()] = float(v)
+        if a.start and not Path(a.start).is_file():
+            raise FileNotFoundError(f"--start {a.start}: no such gains file")
         if not Path(a.rov_sil).is_file():
             raise FileNotFoundError(f"rov_sil not found at {a.rov_sil} (make native)")
         obj = Objective(iae_ref=a.iae_ref, tv_ref=a.tv_ref, w_tv=a.w_tv, w_sat=a.w_sat,
@@ -438,7 +458,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                  if a.validate_seeds else [],
                                  duration=a.duration, budget=a.budget, batch=a.batch,
                                  grouping=a.grouping, span=a.span, sampler=a.sampler,
-                                 sampler_seed=a.sampler_seed, timeout=a.timeout, fixed=fixed)
+                                 sampler_seed=a.sampler_seed, timeout=a.timeout, fixed=fixed,
+                                 start=a.start)
                 out = base / c if (a.controller == "all" or a.out is None) else base
                 rec = tune(cfg, client, a.rov_sil, obj, out)
                 records.append(rec)

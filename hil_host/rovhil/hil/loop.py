@@ -124,6 +124,7 @@ class HilRun:
         self.hb_stopped_at: float | None = None
         self.hb_last_sent: float | None = None
         self.t_track0: float | None = None
+        self.current_t0_s: float | None = None  # plant time of the current schedule's t = 0
         self.t_end: float | None = None
         self.tracking_rows = 0
         self.phase = "align"
@@ -443,6 +444,10 @@ class HilRun:
         if self.t_track0 is None and cmd.enable:
             self.t_track0 = self.t
             self.events.add(self.t, "host", "tracking started (log starts)")
+            if self.cfg.scenario.current_from_tracking:
+                # The current schedule counts from here, as rov_sil's does.
+                self.plant.set("current.t0_s", self.t + self.plant.get("current.t0_s"))
+            self.current_t0_s = self.plant.get("current.t0_s")
         if self.t_track0 is None:
             return False
         if self.t >= self.t_track0 + self.cfg.scenario.duration_s - 0.5 * self.dt:

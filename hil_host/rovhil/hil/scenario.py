@@ -41,6 +41,9 @@ class Scenario:
     y0_m: float = 0.0
     z0_m: float = 2.0
     psi0_deg: float = 0.0
+    # 1: the current schedule (Eq. 41, written in the paper's trajectory time) counts from the
+    # start of tracking and the plant's current.t0_s is an offset from it, as in rov_sil.
+    current_from_tracking: float = 1.0
     plant: dict[str, float] = field(default_factory=dict)
     firmware: dict[str, float] = field(default_factory=dict)
 
@@ -115,8 +118,11 @@ def load_scenario(name_or_file: str, sets: Iterable[str] = (),
             val = _number(k, v, origin)
             if k.startswith("sil."):
                 key = k[4:]
-                if key not in ("duration_s", "rate_hz", "x0_m", "y0_m", "z0_m", "psi0_deg"):
+                if key not in ("duration_s", "rate_hz", "x0_m", "y0_m", "z0_m", "psi0_deg",
+                               "current_from_tracking"):
                     raise ScenarioError(f"{origin}: unknown parameter {k!r}")
+                if key == "current_from_tracking" and val not in (0.0, 1.0):
+                    raise ScenarioError(f"{origin}: {k} must be 0 or 1, not {v!r}")
                 setattr(sc, key, val)
                 continue
             try:

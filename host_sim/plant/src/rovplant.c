@@ -48,7 +48,7 @@ typedef struct {
     double km, tau_s, kt, dz_pos, dz_neg, vmax;
     thr_cfg thr[NTHR];
     /* current */
-    double profile, va, alpha_deg, beta_deg, seg_count;
+    double profile, va, alpha_deg, beta_deg, seg_count, t0;
     seg_cfg seg[NSEG];
     /* sensors */
     double imu_rate, imu_ideal, gyro_nd, gyro_rw, gyro_b0, acc_nd, acc_rw, acc_b0, imu_pos[3];
@@ -144,6 +144,7 @@ static const param_desc k_params[] = {
     P_RNG("current.alpha_deg", "deg", alpha_deg, -180.0, 180.0),
     P_RNG("current.beta_deg", "deg", beta_deg, -180.0, 180.0),
     P_INT("current.seg_count", seg_count, 0.0, (double)NSEG),
+    P_RNG("current.t0_s", "s", t0, 0.0, 1e6),
     P_SEG(1, 0),
     P_SEG(2, 1),
     P_SEG(3, 2),
@@ -545,9 +546,12 @@ static int update_derived(rovplant *p)
 /* ------------------------------------------------------------------------------------------ */
 /* Model.                                                                                      */
 
-/* Earth-frame current at time t (Eq. 41 or the piecewise profile). */
-static void current_ned(const plant_cfg *c, double t, double vc[3])
+/* Earth-frame current at plant time t_plant (Eq. 41 or the piecewise profile). Both schedules
+ * count from current.t0_s: Eq. 41 is written in the paper's trajectory time, so a harness that
+ * tracks after an alignment phase sets t0 to the start of tracking. */
+static void current_ned(const plant_cfg *c, double t_plant, double vc[3])
 {
+    const double t = t_plant - c->t0;
     vc[0] = vc[1] = vc[2] = 0.0;
     if (c->profile > 1.5) {
         const int n = (int)c->seg_count;

@@ -109,6 +109,38 @@ static void test_plant_paper_profile_eq41_standard_decomposition(void **state)
     rovplant_destroy(p);
 }
 
+/* current.t0_s moves the whole Eq. 41 schedule: with t0 = 2.5 s the 0.5 m/s north segment
+ * runs from 22.5 s to 52.5 s plant time, and the current ends at 102.5 s, not at 100 s. */
+static void test_plant_current_t0_shifts_eq41_schedule(void **state)
+{
+    rovplant *p = pt_create("kaxan");
+    const double t_check[6] = {22.4, 22.6, 52.4, 52.6, 102.4, 102.6};
+    const double expect_n[6] = {0.0, 0.5, 0.5, -1.0, -1.0, 0.0}; /* -1: the second segment */
+    int i = 0;
+    (void)state;
+    assert_non_null(p);
+    assert_int_equal(pt_set(p, "current.profile", 1.0), 0);
+    assert_int_equal(pt_set(p, "current.t0_s", 2.5), 0);
+    assert_int_not_equal(pt_set(p, "current.t0_s", -1.0), 0); /* before plant time 0 */
+    rovplant_reset(p, NULL, 0u);
+    for (long k = 0; k < 103000 && i < 6; ++k) {
+        rovplant_step_force(p, k_zero6, 1e-3);
+        if (rovplant_time(p) >= t_check[i] - 1e-9) {
+            double vc[3];
+            rovplant_get_current_ned(p, vc);
+            if (expect_n[i] < 0.0) {
+                assert_true(vc[1] > 0.2 && vc[2] > 0.1); /* va sin(b), va sin(a) cos(b) */
+            } else {
+                assert_true(fabs(vc[0] - expect_n[i]) < 1e-12);
+                assert_true(fabs(vc[1]) < 1e-12 && fabs(vc[2]) < 1e-12);
+            }
+            ++i;
+        }
+    }
+    assert_int_equal(i, 6);
+    rovplant_destroy(p);
+}
+
 static void test_plant_piecewise_profile_picks_latest_started_segment(void **state)
 {
     rovplant *p = pt_create("kaxan");
@@ -208,6 +240,7 @@ int main(void)
         cmocka_unit_test(test_plant_unpowered_vehicle_drifts_with_current),
         cmocka_unit_test(test_plant_no_current_no_drift),
         cmocka_unit_test(test_plant_paper_profile_eq41_standard_decomposition),
+        cmocka_unit_test(test_plant_current_t0_shifts_eq41_schedule),
         cmocka_unit_test(test_plant_piecewise_profile_picks_latest_started_segment),
         cmocka_unit_test(test_plant_motion_relative_to_water_is_current_invariant),
     };
