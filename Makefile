@@ -102,8 +102,14 @@ sil-ablation: native
 
 # Fair tuning: rov-tune for hsmc, sta and pid with the same objective, budget and seeds.
 # The committed gains (hil_host/campaigns/gains/tuned.ini, used by make sil) came from this.
+# Two stages, the same for every controller (docs/campaigns.md, "rov-tune"): a global search
+# of 6 grouped gains around the documented defaults, then a local search of 9 (x-y, heave and
+# yaw apart) around stage 1's result, by TPE and by CMA-ES, keeping the lower J.
+# Result: build/tune/gains.ini (copy it to hil_host/campaigns/gains/tuned.ini to use it).
 tune: native
-	$(VENV)/bin/rov-tune --controller all --out build/tune
+	$(VENV)/bin/rov-tune --controller all --out build/tune/stage1
+	$(VENV)/bin/rov-tune --controller all --start build/tune/stage1/gains.ini --grouping axes \
+	  --span 4 --budget 600 --sampler tpe,cmaes --out build/tune
 
 # The robustness study of docs/campaigns.md (1,020 runs on a Dask LocalCluster) and its report.
 # Results are resumable (a re-run skips finished runs); the directory is named by the gains

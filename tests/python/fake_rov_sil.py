@@ -58,10 +58,15 @@ def main() -> int:
     p.add_argument("--no-log", action="store_true")
     a = p.parse_args()
     if a.list_params:
+        listed = {n: v[0] for n, v in PARAMS.items()}
+        if a.gains:  # like rov_sil: the gains file is applied before listing
+            cp = configparser.ConfigParser()
+            cp.read(a.gains)
+            listed.update({f"{s}.{k}": float(v) for s in cp.sections() for k, v in cp[s].items()})
         print(f"# name value unit [min, max]   (scenario {a.scenario or 'paper_helix'})")
         print("sil.vehicle kaxan")
-        for n, (v, u, lo, hi) in PARAMS.items():
-            print(f"{n} {v:.9g} {u}" + ("" if lo is None else f" [{lo:g}, {hi:g}]"))
+        for n, (_, u, lo, hi) in PARAMS.items():
+            print(f"{n} {listed[n]:.9g} {u}" + ("" if lo is None else f" [{lo:g}, {hi:g}]"))
         return 0
     if a.controller not in ("hsmc", "sta", "pid"):
         print(f"rov_sil: error: unknown controller '{a.controller}'", file=sys.stderr)

@@ -8,6 +8,7 @@ build/native/bin/rov_sil and are skipped, with the reason, only when it has not 
 
 from __future__ import annotations
 
+import argparse
 import configparser
 import json
 import math
@@ -358,6 +359,12 @@ def test_tune_space_objective_and_gains_file(tmp_path: Path, fake_sil: Path) -> 
     dims = {c: tune.search_space(c, known) for c in ("hsmc", "sta", "pid")}
     assert {c: len(d) for c, d in dims.items()} == {"hsmc": 6, "sta": 6, "pid": 6}
     assert len(tune.search_space("pid", known, "per-dof")) == 12
+    axes = tune.search_space("hsmc", known, "axes")
+    assert [d.name for d in axes[:3]] == ["hsmc.kd.xy", "hsmc.kd.z", "hsmc.kd.psi"]
+    assert [d.targets for d in axes[:3]] == [["hsmc.kd.x", "hsmc.kd.y"], ["hsmc.kd.z"],
+                                             ["hsmc.kd.psi"]] and len(axes) == 9
+    with pytest.raises(ValueError, match="unknown grouping"):
+        tune.search_space("hsmc", known, "diagonal")
     kd = next(d for d in dims["hsmc"] if d.name == "hsmc.kd.trans")
     assert kd.targets == ["hsmc.kd.x", "hsmc.kd.y", "hsmc.kd.z"] and kd.base == [500.0] * 3
     assert (kd.low, kd.high) == (pytest.approx(1 / 30), 30.0)
@@ -398,6 +405,31 @@ def test_tune_improves_on_the_fake_and_records_the_procedure(tmp_path: Path,
     cp = configparser.ConfigParser()
     cp.read(tmp_path / "t" / "gains.ini")
     assert {f"pid.{k}": float(v) for k, v in cp["pid"].items()} == rec["best"]["gains"]
+
+
+def test_tune_stage_two_centres_on_a_gains_file_and_keeps_the_better_sampler(
+        tmp_path: Path, fake_sil: Path) -> None:
+    start = tune.write_gains_ini(tmp_path / "s.ini", {"pid.kp.x": 2000.0, "pid.kp.y": 2000.0,
+                                                      "pid.kp.z": 900.0})
+    cfg = tune.TuneConfig(controller="pid", seeds=[1], validate_seeds=[], budget=16, batch=4,
+                          grouping="axes", span=4.0, timeout=10.0, start=str(start))
+    rec = tune.tune_best_of(cfg, ["tpe", "random"], SerialClient(), str(fake_sil),
+                            tune.Objective(), tmp_path / "t")
+    # The box is centred on the file's gains, not on the nominal ones (fake: kp 550).
+    kp = {d["name"]: d for d in rec["space"]}
+    assert kp["pid.kp.xy"]["base"] == [2000.0, 2000.0] and kp["pid.kp.z"]["base"] == [900.0]
+    assert rec["nominal"]["gains"]["pid.kp.z"] == 900.0
+    alts = {a["sampler"]: a["J"] for a in rec["alternatives"]}
+    assert set(alts) == {"tpe", "random"} and rec["best"]["J"] == min(alts.values())
+    for smp in alts:
+        assert (tmp_path / "t" / smp / "tune.json").is_file()
+    kept = json.loads((tmp_path / "t" / "tune.json").read_text())
+    assert kept["config"]["sampler"] == min(alts, key=alts.get)
+    assert (tmp_path / "t" / "gains.ini").read_text() == \
+        (tmp_path / "t" / kept["config"]["sampler"] / "gains.ini").read_text()
+    assert "Searches (one per sampler" in (tmp_path / "t" / "tune.md").read_text()
+    with pytest.raises(argparse.ArgumentTypeError):
+        tune._samplers("tpe,tpe")
 
 
 # ---- the real rov_sil on a LocalCluster -----------------------------------------------------

@@ -39,11 +39,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shutil
 import statistics
 import sys
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -359,6 +360,12 @@ def render_record(rec: dict[str, Any]) -> str:
         "| dimension (gains) | nominal | low | high | best factor | best gains |",
         "| --- | ---: | ---: | ---: | ---: | ---: |",
     ]
+    if rec.get("alternatives"):
+        lines[-4:-4] = ["Searches (one per sampler, each with the full budget; the lowest J "
+                        "is kept):", "", "| sampler | J (tuning seeds) | J (validation seeds) |",
+                        "| --- | ---: | ---: |"] + [
+            f"| {a['sampler']} | {a['J']:.4g} | {_f(a['J_validation'])} |"
+            for a in rec["alternatives"]] + [""]
     for d in rec["space"]:
         f = rec["best"]["params"][d["name"]]
         lines.append(f"| {d['name']} ({', '.join(d['targets'])}) | "
@@ -380,6 +387,39 @@ def _f(v: Any) -> str:
         return f"{float(v):.4g}"
     except (TypeError, ValueError):
         return "n/a"
+
+
+SAMPLERS = ("tpe", "random", "cmaes")
+
+
+def _samplers(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in SAMPLERS]
+    if not names or bad or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected one or more of {', '.join(SAMPLERS)}, comma-separated, "
+            "each once")
+    return names
+
+
+def tune_best_of(cfg: TuneConfig, samplers: Sequence[str], client: Client, exe: str,
+                 obj: Objective, out: str | Path) -> dict[str, Any]:
+    """One search per sampler (each with cfg's full budget) into OUT/<sampler>/; the record
+    with the lowest J is returned and its files are copied to OUT, with the alternatives
+    listed in it."""
+    if len(samplers) == 1:
+        return tune(replace(cfg, sampler=samplers[0]), client, exe, obj, out)
+    out = Path(out)
+    recs = [tune(replace(cfg, sampler=smp), client, exe, obj, out / smp) for smp in samplers]
+    best = min(recs, key=lambda r: r["best"]["J"])
+    best["alternatives"] = [{"sampler": r["config"]["sampler"], "J": r["best"]["J"],
+                             "J_validation": r["best"]["J_validation"],
+                             "record": str(out / r["config"]["sampler"] / "tune.json")}
+                            for r in recs]
+    shutil.copyfile(out / best["config"]["sampler"] / "gains.ini", out / "gains.ini")
+    (out / "tune.json").write_text(json.dumps(best, indent=2, default=str) + "\n")
+    (out / "tune.md").write_text(render_record(best))
+    return best
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -410,7 +450,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", metavar="FILE",
                    help="gains file (rov_sil --gains) to centre the search on instead of the "
                         "nominal gains, e.g. a first tuning's build/tune/gains.ini")
-    p.add_argument("--sampler", choices=["tpe", "random", "cmaes"], default="tpe")
+    p.add_argument("--sampler", type=_samplers, default=["tpe"], metavar="NAME[,NAME...]",
+                   help="tpe (default), random or cmaes; a comma list runs one search per "
+                        "sampler, each with the full budget, and keeps the lowest J (its "
+                        "search lands in OUT/<sampler>/)")
     p.add_argument("--sampler-seed", type=int, default=0)
     p.add_argument("--iae-ref", type=float, default=0.02, help="m (default 0.02)")
     p.add_argument("--tv-ref", type=float, default=40.0, help="V/s (default 40)")
@@ -457,11 +500,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                                  validate_seeds=parse_seeds(a.validate_seeds)
                                  if a.validate_seeds else [],
                                  duration=a.duration, budget=a.budget, batch=a.batch,
-                                 grouping=a.grouping, span=a.span, sampler=a.sampler,
+                                 grouping=a.grouping, span=a.span, sampler=a.sampler[0],
                                  sampler_seed=a.sampler_seed, timeout=a.timeout, fixed=fixed,
                                  start=a.start)
                 out = base / c if (a.controller == "all" or a.out is None) else base
-                rec = tune(cfg, client, a.rov_sil, obj, out)
+                rec = tune_best_of(cfg, a.sampler, client, a.rov_sil, obj, out)
                 records.append(rec)
                 print(f"rov-tune: {c}: best J {rec['best']['J']:.4g} (nominal "
                       f"{rec['nominal']['J']:.4g}); validation {_f(rec['best']['J_validation'])}"
