@@ -8,6 +8,7 @@ ROV_UPDATE_EXPECTED=1 make test-py and commit the new file with the reason.
 
 from __future__ import annotations
 
+import configparser
 import csv
 import json
 import os
@@ -175,3 +176,42 @@ def test_c_metrics_agree_with_the_python_analysis(rov_sil: pathlib.Path, tmp_pat
     run = load_run(tmp_path / controller)
     problems = check_metrics(compute_metrics(run), run.metrics, rtol=2e-4, atol=1e-6)
     assert not problems, problems
+
+
+def _pid_twin_module():
+    import importlib.util
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "tools" / "pid_twin.py"
+    spec = importlib.util.spec_from_file_location("pid_twin", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_hsmc_is_its_pid_twin_with_truth_feedback_and_smoother_with_the_estimate(
+        rov_sil: pathlib.Path, tmp_path: pathlib.Path) -> None:
+    # REFERENCE.md section 6: inside the boundary layer, HSMC (Eq. 34) is the PID with
+    # kp = Kd (alpha + gamma), ki = Kd alpha gamma, kd = Kd. With the true state fed back the
+    # translational IAEs agree to 1 %; with the INS/KF estimate the HSMC form passes less of
+    # the estimate's noise to the thrusters (docs/results.md, "HSMC against its PID twin").
+    pt = _pid_twin_module()
+    gains = pathlib.Path(__file__).resolve().parents[2] / "hil_host/campaigns/gains/tuned.ini"
+    twin = pt.twin_gains(gains)
+    cp = configparser.ConfigParser()
+    cp.read(gains)
+    kd, al, g = (float(cp["hsmc"][f"{k}.z"]) for k in ("kd", "alpha", "gamma"))
+    assert (twin["pid.kp.z"], twin["pid.ki.z"], twin["pid.kd.z"]) == \
+        pytest.approx((kd * (al + g), kd * al * g, kd))
+    h = pt.run(str(rov_sil), "paper_helix", "hsmc", 1, gains, {}, True, tmp_path / "h", 30.0)
+    p = pt.run(str(rov_sil), "paper_helix", "pid", 1, gains, twin, True, tmp_path / "p", 30.0)
+    for k in ("iae_x", "iae_y", "iae_z"):
+        assert h[k] == pytest.approx(p[k], rel=0.01), k
+    tv = []
+    for seed in (1, 2, 3):
+        h = pt.run(str(rov_sil), "paper_helix", "hsmc", seed, gains, {}, False,
+                   tmp_path / "hk", 30.0)
+        p = pt.run(str(rov_sil), "paper_helix", "pid", seed, gains, twin, False,
+                   tmp_path / "pk", 30.0)
+        tv.append((h["tv_volts"], p["tv_volts"]))
+    assert sum(a for a, _ in tv) < 0.95 * sum(b for _, b in tv), tv
