@@ -27,6 +27,8 @@ KEYS = ("iae_x", "iae_y", "iae_z", "iae_psi", "tv_volts")
 
 
 def twin_gains(gains: Path) -> dict[str, float]:
+    if not gains.is_file():
+        raise SystemExit(f"pid_twin: {gains}: no such gains file")
     cp = configparser.ConfigParser()
     if not cp.read(gains) or "hsmc" not in cp:
         raise SystemExit(f"pid_twin: {gains}: no [hsmc] section")
