@@ -9,14 +9,16 @@ compared at the same price of chattering, then evaluates every result on held-ou
 writes OUT/tradeoff.md (table) and OUT/tradeoff.png (IAE per axis against tv_volts).
 
 usage: tools/tradeoff.py [--weights 0.05,0.1,0.25,0.5,1] [--controllers hsmc,pid]
-                         [--start hil_host/campaigns/gains/tuned.ini] [--budget 600]
-                         [--span 8] [--eval-seeds 101-110] [--out build/tradeoff]
+                         [--start hil_host/campaigns/gains/tuned.ini] [--budget 300]
+                         [--span 4] [--samplers tpe,cmaes] [--eval-seeds 101-110]
+                         [--out build/tradeoff]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 from pathlib import Path
@@ -46,8 +48,10 @@ def main() -> int:
     p.add_argument("--weights", default="0.05,0.1,0.25,0.5,1")
     p.add_argument("--controllers", default="hsmc,pid")
     p.add_argument("--start", default="hil_host/campaigns/gains/tuned.ini")
-    p.add_argument("--budget", type=int, default=600)
-    p.add_argument("--span", type=float, default=8.0)
+    p.add_argument("--budget", type=int, default=300, help="per sampler (default 300)")
+    p.add_argument("--span", type=float, default=4.0)
+    p.add_argument("--samplers", type=tune._samplers, default=["tpe", "cmaes"],
+                   help="one search each, the lower J kept (default tpe,cmaes)")
     p.add_argument("--seeds", default="1-3", help="tuning seeds")
     p.add_argument("--eval-seeds", default="101-110", help="held-out evaluation seeds")
     p.add_argument("--rov-sil", default="build/native/bin/rov_sil")
@@ -73,10 +77,11 @@ def main() -> int:
             for c in ctls:
                 cfg = tune.TuneConfig(controller=c, seeds=parse_seeds(a.seeds),
                                       validate_seeds=[], budget=a.budget, grouping="axes",
-                                      span=a.span, sampler="tpe", start=a.start)
+                                      span=a.span, start=a.start)
                 obj = tune.Objective(w_tv=w)
-                rec = tune.tune(cfg, client, a.rov_sil, obj, a.out / f"w{w:g}" / c,
-                                log=open("/dev/null", "w"))
+                with open(os.devnull, "w") as quiet:
+                    rec = tune.tune_best_of(cfg, a.samplers, client, a.rov_sil, obj,
+                                            a.out / f"w{w:g}" / c, log=quiet)
                 m = evaluate(client, a.rov_sil, cfg, rec["best"]["gains"], eval_seeds)
                 results.append({"w_tv": w, "controller": c, "J": rec["best"]["J"], **m})
                 print(f"tradeoff: w_tv {w:g} {c}: J {rec['best']['J']:.4g}, "
@@ -94,8 +99,9 @@ def write_table(a, results: list[dict], eval_seeds: list[int]) -> None:
     lines = [f"# Tracking against smoothness ({', '.join(sorted({r['controller'] for r in results}))})",
              "",
              f"`tools/tradeoff.py --weights {a.weights} --controllers {a.controllers} --start "
-             f"{a.start} --budget {a.budget} --span {a.span:g} --seeds {a.seeds}`: each "
-             "controller tuned (rov-tune stage 2, TPE) for each weight w_tv of tv_volts in J; "
+             f"{a.start} --budget {a.budget} --span {a.span:g} --samplers {','.join(a.samplers)} "
+             f"--seeds {a.seeds}`: each controller tuned (rov-tune stage 2: one search per "
+             "sampler, the lower J kept) for each weight w_tv of tv_volts in J; "
              f"metrics are means over the held-out seeds {eval_seeds[0]}-{eval_seeds[-1]}.", "",
              "| w_tv | controller | iae_x | iae_y | iae_z | iae_psi | tv_volts |",
              "| ---: | --- | ---: | ---: | ---: | ---: | ---: |"]

@@ -403,14 +403,15 @@ def _samplers(text: str) -> list[str]:
 
 
 def tune_best_of(cfg: TuneConfig, samplers: Sequence[str], client: Client, exe: str,
-                 obj: Objective, out: str | Path) -> dict[str, Any]:
+                 obj: Objective, out: str | Path, log: Any = sys.stderr) -> dict[str, Any]:
     """One search per sampler (each with cfg's full budget) into OUT/<sampler>/; the record
     with the lowest J is returned and its files are copied to OUT, with the alternatives
     listed in it."""
     if len(samplers) == 1:
-        return tune(replace(cfg, sampler=samplers[0]), client, exe, obj, out)
+        return tune(replace(cfg, sampler=samplers[0]), client, exe, obj, out, log)
     out = Path(out)
-    recs = [tune(replace(cfg, sampler=smp), client, exe, obj, out / smp) for smp in samplers]
+    recs = [tune(replace(cfg, sampler=smp), client, exe, obj, out / smp, log)
+            for smp in samplers]
     best = min(recs, key=lambda r: r["best"]["J"])
     best["alternatives"] = [{"sampler": r["config"]["sampler"], "J": r["best"]["J"],
                              "J_validation": r["best"]["J_validation"],
