@@ -12,7 +12,7 @@ PY := $(VENV)/bin/python
 CTEST_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 
 .PHONY: all setup native native-asan native-release test test-c test-asan test-py test-fuzz test-target test-pil pil flash fuzz firmware \
-        lint sil sil-ablation hil tune campaign bench clean help
+        lint sil sil-ablation hil tune tradeoff campaign bench clean help
 
 all: native
 
@@ -22,6 +22,7 @@ help:
 	@echo "make sil-ablation  truth feedback / INS only / INS+KF / no dead-zone compensation"
 	@echo "make hil        rig-less HIL (rov_board on a pty, emulated motors, lockstep): build/hil/"
 	@echo "make tune       rov-tune hsmc, sta, pid (same budget) -> build/tune/gains.ini"
+	@echo "make tradeoff   HSMC and PID tuned at 5 weights of chattering: IAE vs tv_volts -> build/tradeoff/"
 	@echo "make campaign   robustness study (1,020 runs) + report -> build/campaigns/"
 	@echo "make firmware   Cortex-M4F image build/cortex-m4f/ + size report"
 	@echo "make fuzz       libFuzzer targets, FUZZ_SECONDS each (default 60)"
@@ -110,6 +111,11 @@ tune: native
 	$(VENV)/bin/rov-tune --controller all --out build/tune/stage1
 	$(VENV)/bin/rov-tune --controller all --start build/tune/stage1/gains.ini --grouping axes \
 	  --span 4 --budget 600 --sampler tpe,cmaes --out build/tune
+
+# Tracking against smoothness (docs/results.md): HSMC and PID re-tuned (stage 2) for five
+# weights of tv_volts in the objective; table and figure in build/tradeoff/. About 20 min.
+tradeoff: native
+	$(VENV)/bin/python tools/tradeoff.py --out build/tradeoff
 
 # The robustness study of docs/campaigns.md (1,020 runs on a Dask LocalCluster) and its report.
 # Results are resumable (a re-run skips finished runs); the directory is named by the gains
