@@ -124,9 +124,12 @@ def plot(path: Path, results: list[dict], ctls: list[str]) -> None:
             rs = sorted((r for r in results if r["controller"] == c), key=lambda r: r["tv_volts"])
             ax.plot([r["tv_volts"] for r in rs], [r[f"iae_{axis}"] for r in rs], "o-",
                     color=colours.get(c), label=c.upper())
-            for r in rs:
-                ax.annotate(f"{r['w_tv']:g}", (r["tv_volts"], r[f"iae_{axis}"]), fontsize=7,
-                            xytext=(3, 3), textcoords="offset points")
+            labels: dict[tuple[float, float], list[str]] = {}
+            for r in rs:  # a weight whose search kept the same gains: one point, joint label
+                labels.setdefault((r["tv_volts"], r[f"iae_{axis}"]), []).append(f"{r['w_tv']:g}")
+            for xy, names in labels.items():
+                ax.annotate("/".join(names), xy, fontsize=7, xytext=(3, 3),
+                            textcoords="offset points")
         ax.set_xlabel("tv_volts (V/s)")
         ax.set_ylabel(f"IAE {axis} ({'rad' if axis == 'psi' else 'm'})")
         ax.grid(True, alpha=0.3)
