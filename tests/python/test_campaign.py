@@ -616,3 +616,33 @@ def test_cli_run_on_an_existing_scheduler(tmp_path: Path, fake_sil: Path, cluste
     rows = read_rows(out)
     assert len(rows) == 12 and {r["current.va_mps"] for r in rows} == {0.2, 0.6}
     assert cluster.n_workers == 2  # the external cluster is still there after the run
+
+
+def test_tradeoff_tool_tunes_each_weight_and_writes_table_and_figure(
+        tmp_path: Path, fake_sil: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "tradeoff", Path(__file__).resolve().parents[2] / "tools" / "tradeoff.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    monkeypatch.setattr(mod, "open_client", lambda *a, **k: SerialClient())
+    start = tune.write_gains_ini(tmp_path / "s.ini", {"pid.kp.x": 600.0, "hsmc.kd.x": 450.0})
+    out = tmp_path / "t"
+    monkeypatch.setattr(sys, "argv", [
+        "tradeoff.py", "--weights", "0.1,1", "--controllers", "hsmc,pid", "--start",
+        str(start), "--budget", "8", "--seeds", "1", "--eval-seeds", "7-8",
+        "--samplers", "random", "--rov-sil", str(fake_sil), "--out", str(out)])
+    assert mod.main() == 0
+    rows = json.loads((out / "tradeoff.json").read_text())
+    assert [(r["w_tv"], r["controller"]) for r in rows] == [
+        (0.1, "hsmc"), (0.1, "pid"), (1.0, "hsmc"), (1.0, "pid")]
+    for r in rows:  # every tuned set is re-run on the held-out seeds
+        assert r["tv_volts"] > 0 and r["iae_x"] > 0
+    table = (out / "tradeoff.md").read_text()
+    assert table.count("\n| 0.1 |") == 2 and "held-out seeds 7-8" in table
+    assert (out / "tradeoff.png").stat().st_size > 10_000
+    # the search for each weight is centred on the start file's gains
+    rec = json.loads((out / "w0.1" / "pid" / "tune.json").read_text())
+    assert {d["name"]: d["base"] for d in rec["space"]}["pid.kp.xy"][0] == 600.0
