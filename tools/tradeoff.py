@@ -34,7 +34,7 @@ def evaluate(client, exe: str, cfg: tune.TuneConfig, gains: dict[str, float],
              seeds: list[int]) -> dict[str, float]:
     """Mean metrics of one gain set over seeds (rov-tune's evaluation path)."""
     obj = tune.Objective()
-    (_, _, rows), = tune._evaluate(client, exe, tune.binary_identity(exe), cfg, [gains], seeds,
+    (_, _, rows), = tune.evaluate(client, exe, tune.binary_identity(exe), cfg, [gains], seeds,
                                    obj)
     keys = [f"iae_{a}" for a in AXES] + ["tv_volts", "saturation_frac"]
     bad = [r for r in rows if r.get("status") != tune.STATUS_OK]
@@ -50,7 +50,7 @@ def main() -> int:
     p.add_argument("--start", default="hil_host/campaigns/gains/tuned.ini")
     p.add_argument("--budget", type=int, default=300, help="per sampler (default 300)")
     p.add_argument("--span", type=float, default=4.0)
-    p.add_argument("--samplers", type=tune._samplers, default=["tpe", "cmaes"],
+    p.add_argument("--samplers", type=tune.parse_samplers, default=["tpe", "cmaes"],
                    help="one search each, the lower J kept (default tpe,cmaes)")
     p.add_argument("--seeds", default="1-3", help="tuning seeds")
     p.add_argument("--eval-seeds", default="101-110", help="held-out evaluation seeds")

@@ -256,14 +256,15 @@ static int apply_sil_setting(sil_settings *st, const sil_kv *kv, sil_result *r)
         const char *key;
         double *dst;
         double min, max;
+        int flag; /* 0 or 1 only */
     } const num[] = {
-        {"duration_s", &st->duration_s, 0.01, 36000.0},
-        {"rate_hz", &st->rate_hz, 10.0, 2000.0},
-        {"x0_m", &st->x0_m, -1e4, 1e4},
-        {"y0_m", &st->y0_m, -1e4, 1e4},
-        {"z0_m", &st->z0_m, -1e4, 1e4},
-        {"psi0_deg", &st->psi0_deg, -360.0, 360.0},
-        {"current_from_tracking", &st->current_from_tracking, 0.0, 1.0},
+        {"duration_s", &st->duration_s, 0.01, 36000.0, 0},
+        {"rate_hz", &st->rate_hz, 10.0, 2000.0, 0},
+        {"x0_m", &st->x0_m, -1e4, 1e4, 0},
+        {"y0_m", &st->y0_m, -1e4, 1e4, 0},
+        {"z0_m", &st->z0_m, -1e4, 1e4, 0},
+        {"psi0_deg", &st->psi0_deg, -360.0, 360.0, 0},
+        {"current_from_tracking", &st->current_from_tracking, 0.0, 1.0, 1},
     };
     for (size_t i = 0; i < sizeof num / sizeof num[0]; ++i) {
         if (strcmp(key, num[i].key) == 0) {
@@ -277,7 +278,7 @@ static int apply_sil_setting(sil_settings *st, const sil_kv *kv, sil_result *r)
                         num[i].min, num[i].max);
                 return -1;
             }
-            if (num[i].dst == &st->current_from_tracking && !(v <= 0.0 || v >= 1.0)) {
+            if (num[i].flag && !(v <= 0.0 || v >= 1.0)) {
                 sil_err(r, "%s: %s must be 0 or 1, not '%s'", kv->origin, kv->name, kv->value);
                 return -1;
             }

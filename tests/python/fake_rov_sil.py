@@ -43,6 +43,15 @@ for _fam, _nom, _lo in [("hsmc.kd", 500.0, 0.0), ("hsmc.alpha", 1.0, 0.01),
                                   or "gamma" in _fam else 1e5)
 
 
+def gains_items(path: str | None) -> list[tuple[str, str]]:
+    """(section.key, value) of a gains file (rov_sil --gains), none without one."""
+    if not path:
+        return []
+    cp = configparser.ConfigParser()
+    cp.read(path)
+    return [(f"{s}.{k}", v) for s in cp.sections() for k, v in cp[s].items()]
+
+
 def main() -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--scenario")
@@ -59,10 +68,7 @@ def main() -> int:
     a = p.parse_args()
     if a.list_params:
         listed = {n: v[0] for n, v in PARAMS.items()}
-        if a.gains:  # like rov_sil: the gains file is applied before listing
-            cp = configparser.ConfigParser()
-            cp.read(a.gains)
-            listed.update({f"{s}.{k}": float(v) for s in cp.sections() for k, v in cp[s].items()})
+        listed.update({n: float(v) for n, v in gains_items(a.gains)})  # applied, as rov_sil does
         print(f"# name value unit [min, max]   (scenario {a.scenario or 'paper_helix'})")
         print("sil.vehicle kaxan")
         for n, (_, u, lo, hi) in PARAMS.items():
@@ -76,10 +82,7 @@ def main() -> int:
         return 1
     values = {n: v[0] for n, v in PARAMS.items()}
     sets = list(a.set)
-    if a.gains:
-        cp = configparser.ConfigParser()
-        cp.read(a.gains)
-        sets = [f"{s}.{k}={v}" for s in cp.sections() for k, v in cp[s].items()] + sets
+    sets = [f"{n}={v}" for n, v in gains_items(a.gains)] + sets
     for s in sets:
         name, _, text = s.partition("=")
         if name not in PARAMS:

@@ -429,7 +429,7 @@ def test_tune_stage_two_centres_on_a_gains_file_and_keeps_the_better_sampler(
         (tmp_path / "t" / kept["config"]["sampler"] / "gains.ini").read_text()
     assert "Searches (one per sampler" in (tmp_path / "t" / "tune.md").read_text()
     with pytest.raises(argparse.ArgumentTypeError):
-        tune._samplers("tpe,tpe")
+        tune.parse_samplers("tpe,tpe")
 
 
 # ---- the real rov_sil on a LocalCluster -----------------------------------------------------

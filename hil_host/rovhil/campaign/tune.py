@@ -16,8 +16,8 @@ Procedure (docs/campaigns.md, "Tuning"):
   ``k1, k2, lambda``, PID ``kp, ki, kd``, as log-space *multipliers* of the nominal gains:
   ``grouped`` (default) has one multiplier for the translational axes x, y, z (keeping the
   nominal ratios between axes) and one for yaw psi: 6 dimensions for every controller;
-  ``axes`` one for x and y, one for heave z and one for yaw (9); ``per-dof`` one per axis (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed
-  so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
+  ``axes`` one for x and y, one for heave z and one for yaw (9); ``per-dof`` one per axis
+  (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
   equivalent PID gains kp = Kd (alpha + gamma), ki = Kd alpha gamma reach much further than
   x10 of PID's own nominal gains, and PID's ki ended at the edge of that box); a zero
   nominal gain is replaced by the geometric mean of the family's FALLBACK bounds. HSMC's k and phi (switching gain, boundary layer),
@@ -204,7 +204,7 @@ class TuneConfig:
     start: str | None = None
 
 
-def _evaluate(client: Client, exe: str, binary_id: str, cfg: TuneConfig,
+def evaluate(client: Client, exe: str, binary_id: str, cfg: TuneConfig,
               candidates: Sequence[dict[str, float]], seeds: Sequence[int],
               obj: Objective) -> list[tuple[float, list[float], list[dict[str, Any]]]]:
     """(aggregate J, J per seed, rows per seed) for every candidate gain set."""
@@ -276,7 +276,7 @@ def tune(cfg: TuneConfig, client: Client, exe: str, obj: Objective, out: str | P
             warnings.simplefilter("ignore")
             trials = [study.ask(dist) for _ in range(b)]
         values = [{d.name: float(t.params[d.name]) for d in dims} for t in trials]
-        results = _evaluate(client, exe, binary_id, cfg, [gains_of(dims, v) for v in values],
+        results = evaluate(client, exe, binary_id, cfg, [gains_of(dims, v) for v in values],
                             cfg.seeds, obj)
         for t, v, (j, js, rows) in zip(trials, values, results):
             study.tell(t, j)
@@ -294,8 +294,8 @@ def tune(cfg: TuneConfig, client: Client, exe: str, obj: Objective, out: str | P
     # The first trial starts from the nominal gains clipped into the search box; the nominal
     # gains themselves (a zero gain lies outside any log box) are evaluated here, outside the
     # search budget, on the tuning seeds and with the best gains on the validation seeds.
-    nom = _evaluate(client, exe, binary_id, cfg, [nominal_gains], cfg.seeds, obj)[0]
-    val = _evaluate(client, exe, binary_id, cfg, [nominal_gains, best_gains],
+    nom = evaluate(client, exe, binary_id, cfg, [nominal_gains], cfg.seeds, obj)[0]
+    val = evaluate(client, exe, binary_id, cfg, [nominal_gains, best_gains],
                     cfg.validate_seeds, obj) if cfg.validate_seeds else []
     elapsed = time.perf_counter() - t0
     record = {
@@ -392,7 +392,7 @@ def _f(v: Any) -> str:
 SAMPLERS = ("tpe", "random", "cmaes")
 
 
-def _samplers(text: str) -> list[str]:
+def parse_samplers(text: str) -> list[str]:
     names = [n.strip() for n in text.split(",") if n.strip()]
     bad = [n for n in names if n not in SAMPLERS]
     if not names or bad or len(set(names)) != len(names):
@@ -451,7 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", metavar="FILE",
                    help="gains file (rov_sil --gains) to centre the search on instead of the "
                         "nominal gains, e.g. a first tuning's build/tune/gains.ini")
-    p.add_argument("--sampler", type=_samplers, default=["tpe"], metavar="NAME[,NAME...]",
+    p.add_argument("--sampler", type=parse_samplers, default=["tpe"], metavar="NAME[,NAME...]",
                    help="tpe (default), random or cmaes; a comma list runs one search per "
                         "sampler, each with the full budget, and keeps the lowest J (its "
                         "search lands in OUT/<sampler>/)")
