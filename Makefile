@@ -129,19 +129,23 @@ sil-ablation: native
 # The studies are stored in build/tune/study.db: an interrupted make tune resumes (rov-tune
 # --storage, docs/campaigns.md); delete the file for a fresh search.
 # VEHICLE=NAME (not kaxan): the same for that vehicle (rov-tune --vehicle) in build/tune-NAME/,
-# starting from the vehicle's defaults; its gains go into the [gains] of
-# firmware/vehicles/NAME.ini, the vehicle's default gains (docs/tuning/README.md).
+# starting from the vehicle's defaults, or from docs/tuning/NAME/start.ini if there is one (the
+# three controllers' common starting point, so a re-run repeats the tuning rather than
+# refining it); its gains go into the [gains] of firmware/vehicles/NAME.ini, the vehicle's
+# default gains (docs/tuning/README.md). A 6-DOF vehicle's roll and pitch gains are in the
+# search space and its J has an attitude term (rov-tune).
 # TUNE_BUDGET1, TUNE_BUDGET2: the stages' budgets (SIL evaluations per controller and
 # sampler); lower ones only for a run labelled reduced.
 TUNE_BUDGET1 ?= 240
 TUNE_BUDGET2 ?= 600
 TUNE_OUT := build/tune$(if $(filter-out kaxan,$(VEHICLE)),-$(VEHICLE))
 TUNE_VEHICLE := $(if $(filter-out kaxan,$(VEHICLE)),--vehicle $(VEHICLE))
+TUNE_START := $(if $(TUNE_VEHICLE),$(wildcard docs/tuning/$(VEHICLE)/start.ini))
 # The Release rov_sil: the same results as the Debug build bit for bit, about 3.5 times faster.
 TUNE_SIL := --rov-sil build/native-release/bin/rov_sil
 tune: native-release
 	$(VENV)/bin/rov-tune --controller all $(TUNE_SIL) $(TUNE_VEHICLE) --budget $(TUNE_BUDGET1) \
-	  --out $(TUNE_OUT)/stage1 --storage sqlite:///$(TUNE_OUT)/study.db
+	  $(if $(TUNE_START),--start $(TUNE_START)) --out $(TUNE_OUT)/stage1 --storage sqlite:///$(TUNE_OUT)/study.db
 	$(VENV)/bin/rov-tune --controller all $(TUNE_SIL) $(TUNE_VEHICLE) --start $(TUNE_OUT)/stage1/gains.ini \
 	  --grouping axes --span 4 --budget $(TUNE_BUDGET2) --sampler tpe,cmaes --out $(TUNE_OUT) \
 	  --storage sqlite:///$(TUNE_OUT)/study.db

@@ -6,10 +6,15 @@ Procedure (docs/campaigns.md, "Tuning"):
 
       J = (iae_x + iae_y + iae_z) / (3 * IAE_REF)  +  W_PSI * iae_psi / PSI_REF
           +  W_TV * tv_volts / TV_REF  +  W_SAT * saturation_frac
+          [ +  W_ATT * (rms_roll + rms_pitch) / (2 * ATT_REF) ]
 
   with IAE_REF = 0.02 m, PSI_REF = 0.01 rad and TV_REF = 40 V/s (about the nominal HSMC's
   values on paper_helix, so the terms are of order one), W_PSI = 0.25, W_TV = 0.25,
-  W_SAT = 2 (all flags). The yaw term is a deviation from issue 10 (see Objective). A run
+  W_SAT = 2 (all flags). The yaw term is a deviation from issue 10 (see Objective). The
+  bracketed attitude term (rms roll and pitch error in rad, ATT_REF = 0.01 rad, W_ATT = 0.25)
+  is there only for a vehicle that controls roll and pitch (its ``[control] dofs`` has phi and
+  theta, e.g. bluerov2_heavy): a 4-DOF vehicle such as Kaxan leaves them to its restoring
+  moment, so its J and its study names are what they were without the term. A run
   that fails or has non-finite outputs scores J_FAIL = 100. A trial's value is the mean (or
   median) of J over the tuning seeds.
 - Search space: each controller's three main gain families, HSMC ``kd, alpha, gamma``, STA
@@ -17,7 +22,9 @@ Procedure (docs/campaigns.md, "Tuning"):
   ``grouped`` (default) has one multiplier for the translational axes x, y, z (keeping the
   nominal ratios between axes) and one for yaw psi: 6 dimensions for every controller;
   ``axes`` one for x and y, one for heave z and one for yaw (9); ``per-dof`` one per axis
-  (12). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
+  (12). A vehicle that controls roll and pitch adds their gains: one multiplier per family
+  for phi and theta together (``grouped``, ``axes``; both are held at zero and have similar
+  inertias) or one each (``per-dof``). Multipliers lie in [1/SPAN, SPAN] (SPAN = 30), narrowed so every gain stays inside rov_sil's range. (SPAN = 10 was too tight for PID: HSMC's
   equivalent PID gains kp = Kd (alpha + gamma), ki = Kd alpha gamma reach much further than
   x10 of PID's own nominal gains, and PID's ki ended at the edge of that box); a zero
   nominal gain is replaced by the geometric mean of the family's FALLBACK bounds. HSMC's k and phi (switching gain, boundary layer),
@@ -58,6 +65,7 @@ from .spec import CONTROLLERS, RunSpec, parse_seeds
 MAIN_GAINS = {"hsmc": ("kd", "alpha", "gamma"), "sta": ("k1", "k2", "lambda"),
               "pid": ("kp", "ki", "kd")}
 TRANS, YAW = ("x", "y", "z"), ("psi",)
+ATT = ("phi", "theta")  # roll and pitch: in the space only if the vehicle controls them
 # How the axes share a multiplier per gain family. ``axes`` separates heave from the
 # horizontal plane: z has its own thruster (T4), about three times the added mass of x and y
 # and no coupling to yaw, so one translational gain set is a compromise between them.
@@ -65,6 +73,10 @@ GROUPINGS: dict[str, list[tuple[str, tuple[str, ...]]]] = {
     "grouped": [("trans", TRANS), ("psi", YAW)],
     "axes": [("xy", ("x", "y")), ("z", ("z",)), ("psi", YAW)],
     "per-dof": [(a, (a,)) for a in TRANS + YAW],
+}
+# The groups a vehicle that controls roll and pitch adds (inserted before psi, eta's order).
+ATT_GROUPS: dict[str, list[tuple[str, tuple[str, ...]]]] = {
+    "grouped": [("rp", ATT)], "axes": [("rp", ATT)], "per-dof": [(a, (a,)) for a in ATT],
 }
 # Log-space bounds used when a gain's nominal value is zero (or missing): (low, high).
 FALLBACK = {
@@ -88,12 +100,34 @@ class Objective:
     w_sat: float = 2.0
     j_fail: float = J_FAIL
     aggregate: str = "mean"  # over seeds: mean or median
+    # Only for vehicles that control roll and pitch (attitude=True, set from the vehicle's
+    # dofs): without it the tuner can trade the attitude gains (in the space for such a vehicle)
+    # for smoothness alone. RMS roll and pitch error in rad over their reference (about the
+    # hand-set HSMC's 0.4 deg = 0.007 rad on the Heavy, so the term is of order one like the
+    # others), with the yaw term's weight: the other rotational tracking term.
+    attitude: bool = False
+    att_ref: float = 0.01  # rad
+    w_att: float = 0.25
 
     def formula(self) -> str:
+        att = (f" + {self.w_att:g} * (rms_roll + rms_pitch) / (2 * {self.att_ref:g} rad)"
+               if self.has_attitude() else "")
         return (f"J = (iae_x + iae_y + iae_z) / (3 * {self.iae_ref:g} m) + {self.w_psi:g} * "
                 f"iae_psi / {self.psi_ref:g} rad + {self.w_tv:g} * "
-                f"tv_volts / {self.tv_ref:g} V/s + {self.w_sat:g} * saturation_frac; "
+                f"tv_volts / {self.tv_ref:g} V/s + {self.w_sat:g} * saturation_frac{att}; "
                 f"failed or non-finite run: J = {self.j_fail:g}; {self.aggregate} over seeds")
+
+    def has_attitude(self) -> bool:
+        return self.attitude and self.w_att != 0.0
+
+    def spec(self) -> dict[str, Any]:
+        """The fields that define J: without the attitude ones when J has no attitude term,
+        so a 4-DOF vehicle's study names and records are those from before the term."""
+        d = asdict(self)
+        if not self.has_attitude():
+            for k in ("attitude", "att_ref", "w_att"):
+                del d[k]
+        return d
 
     def run_value(self, row: dict[str, Any]) -> float:
         if row.get("status") != STATUS_OK:
@@ -104,6 +138,9 @@ class Objective:
                 iae += self.w_psi * float(row["iae_psi"]) / self.psi_ref
             j = iae + self.w_tv * float(row["tv_volts"]) / self.tv_ref \
                 + self.w_sat * float(row["saturation_frac"])
+            if self.has_attitude():  # metrics.json gives them in degrees
+                rp = math.radians(float(row["rms_roll_deg"]) + float(row["rms_pitch_deg"]))
+                j += self.w_att * rp / (2.0 * self.att_ref)
         except (KeyError, TypeError, ValueError):
             return self.j_fail
         return j if math.isfinite(j) else self.j_fail
@@ -127,15 +164,18 @@ class Dim:
 
 
 def search_space(controller: str, known: dict[str, ParamInfo], grouping: str = "grouped",
-                 span: float = 30.0) -> list[Dim]:
+                 span: float = 30.0, attitude: bool = False) -> list[Dim]:
     """The controller's main gains as multipliers of their nominal values: one for x, y, z
     together and one for psi (``grouped``), or one per axis (``per-dof``), each between
-    1/span and span and clipped so that every gain stays inside rov_sil's range."""
+    1/span and span and clipped so that every gain stays inside rov_sil's range; with
+    ``attitude`` (a vehicle that controls roll and pitch) also roll and pitch's."""
     if controller not in MAIN_GAINS:
         raise ValueError(f"unknown controller {controller!r}")
     if grouping not in GROUPINGS:
         raise ValueError(f"unknown grouping {grouping!r} (one of {', '.join(GROUPINGS)})")
     groups = GROUPINGS[grouping]
+    if attitude:
+        groups = groups[:-1] + ATT_GROUPS[grouping] + groups[-1:]
     dims = []
     for fam in MAIN_GAINS[controller]:
         for gname, axes in groups:
@@ -148,7 +188,7 @@ def search_space(controller: str, known: dict[str, ParamInfo], grouping: str = "
                     else 0.0
                 if not nom > 0.0:  # a zero gain has no log-space neighbourhood
                     flo, fhi = FALLBACK[f"{controller}.{fam}"]
-                    nom = math.sqrt(flo * fhi) / (10.0 if gname == "psi" else 1.0)
+                    nom = math.sqrt(flo * fhi) / (1.0 if set(axes) <= set(TRANS) else 10.0)
                 base.append(nom)
                 if info is not None and info.lo is not None and info.hi is not None:
                     low = max(low, info.lo / nom)
@@ -208,6 +248,8 @@ class TuneConfig:
     storage: str | None = None
     # rov_sil --vehicle (firmware/vehicles/NAME.ini) of every run; None: the scenario's
     vehicle: str | None = None
+    # The vehicle controls roll and pitch: their gains are in the search space.
+    attitude: bool = False
 
 
 def evaluate(client: Client, exe: str, binary_id: str, cfg: TuneConfig,
@@ -252,9 +294,11 @@ def study_name(cfg: TuneConfig, obj: Objective, binary_id: str) -> str:
     """The study's name in the storage: controller, sampler and a digest of everything that
     defines the search (settings, objective, rov_sil build; not the storage itself), so that a
     re-run with the same settings finds its own trials and a changed one starts a new study."""
-    spec = {**asdict(cfg), "storage": None, "objective": asdict(obj), "rov_sil": binary_id}
+    spec = {**asdict(cfg), "storage": None, "objective": obj.spec(), "rov_sil": binary_id}
     if cfg.vehicle is None:
         del spec["vehicle"]  # the studies stored before --vehicle existed keep their names
+    if not cfg.attitude:
+        del spec["attitude"]  # nor do those of 4-DOF vehicles
     digest = hashlib.sha256(json.dumps(spec, sort_keys=True, default=str).encode()).hexdigest()
     return f"rov-tune-{cfg.controller}-{cfg.sampler}-{digest[:12]}"
 
@@ -295,7 +339,7 @@ def _record_of(t: Any, dims: Sequence[Dim]) -> dict[str, Any]:
 
 def _summ(row: dict[str, Any]) -> dict[str, Any]:
     keys = ["status", "error", "iae_x", "iae_y", "iae_z", "iae_psi", "rmse_pos", "tv_volts",
-            "saturation_frac", "nav_rmse_pos"]
+            "saturation_frac", "nav_rmse_pos", "rms_roll_deg", "rms_pitch_deg"]
     return {k: row.get(k) for k in keys if k in row}
 
 
@@ -308,7 +352,7 @@ def tune(cfg: TuneConfig, client: Client, exe: str, obj: Objective, out: str | P
     binary_id = binary_identity(exe)
     known = list_params(exe, scenario=cfg.scenario, controller=cfg.controller, gains=cfg.start,
                         vehicle=cfg.vehicle)
-    dims = search_space(cfg.controller, known, cfg.grouping, cfg.span)
+    dims = search_space(cfg.controller, known, cfg.grouping, cfg.span, cfg.attitude)
     n_trials = max(1, cfg.budget // len(cfg.seeds))
     dist = {d.name: optuna.distributions.FloatDistribution(d.low, d.high, log=True)
             for d in dims}
@@ -365,7 +409,7 @@ def tune(cfg: TuneConfig, client: Client, exe: str, obj: Objective, out: str | P
         "procedure": "rov-tune (rovhil.campaign.tune): Optuna " + cfg.sampler.upper()
                      + ", log-space search over the controller's main gains",
         "config": asdict(cfg),
-        "objective": {**asdict(obj), "formula": obj.formula()},
+        "objective": {**obj.spec(), "formula": obj.formula()},
         "budget": {"sil_evaluations": n_trials * len(cfg.seeds), "trials": n_trials,
                    "seeds_per_trial": len(cfg.seeds),
                    "baseline_evaluations": len(cfg.seeds),
@@ -532,6 +576,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="weight of iae_psi (default 0.25; 0 = x, y, z only)")
     p.add_argument("--w-sat", type=float, default=2.0,
                    help="weight of saturation_frac (default 2)")
+    p.add_argument("--att-ref", type=float, default=0.01,
+                   help="rad (default 0.01); the attitude term is in J only for a vehicle that "
+                        "controls roll and pitch")
+    p.add_argument("--w-att", type=float, default=0.25,
+                   help="weight of (rms_roll + rms_pitch) / 2 (default 0.25; 0 = none)")
     p.add_argument("--aggregate", choices=["mean", "median"], default="mean",
                    help="over seeds (default mean)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -550,6 +599,13 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def controls_attitude(vehicle: str | None) -> bool:
+    """Does the vehicle (a name or file, None: the default, Kaxan) control roll and pitch?"""
+    from .. import vehicles
+
+    return set(ATT) <= set(vehicles.load(vehicle or vehicles.DEFAULT).dofs)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     a = build_parser().parse_args(argv)
     try:
@@ -561,8 +617,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise FileNotFoundError(f"--start {a.start}: no such gains file")
         if not Path(a.rov_sil).is_file():
             raise FileNotFoundError(f"rov_sil not found at {a.rov_sil} (make native)")
+        attitude = controls_attitude(a.vehicle)
         obj = Objective(iae_ref=a.iae_ref, tv_ref=a.tv_ref, w_tv=a.w_tv, w_sat=a.w_sat,
-                        psi_ref=a.psi_ref, w_psi=a.w_psi,
+                        psi_ref=a.psi_ref, w_psi=a.w_psi, attitude=attitude,
+                        att_ref=a.att_ref, w_att=a.w_att,
                         j_fail=J_FAIL, aggregate=a.aggregate)
         ctls = list(CONTROLLERS) if a.controller == "all" else [a.controller]
         base = Path(a.out or "build/tune")
@@ -576,7 +634,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                  duration=a.duration, budget=a.budget, batch=a.batch,
                                  grouping=a.grouping, span=a.span, sampler=a.sampler[0],
                                  sampler_seed=a.sampler_seed, timeout=a.timeout, fixed=fixed,
-                                 start=a.start, storage=a.storage, vehicle=a.vehicle)
+                                 start=a.start, storage=a.storage, vehicle=a.vehicle,
+                                 attitude=attitude)
                 out = base / c if (a.controller == "all" or a.out is None) else base
                 rec = tune_best_of(cfg, a.sampler, client, a.rov_sil, obj, out)
                 records.append(rec)
