@@ -16,6 +16,11 @@ Figures (file names in :data:`FIGURES`):
 * ``fig16_voltage``    armature voltages of T1 and T2 with the dead zone and the +/-10 V limit
 * ``fig17_speed``      motor speeds of T1 and T2 (V_tach)
 * ``fig18_spectrum_m1``, ``fig19_spectrum_m2``  amplitude spectrum of motor 1 / 2 speed, 10-20 s
+
+Figs. 16-19 follow the run's vehicle (metrics.json ``vehicle``, :func:`actuator_axes`): on a
+vehicle with ESCs (``thruster.kind`` esc, e.g. bluerov2_heavy) ``volt_i`` is the normalised ESC
+command in [-1, 1] with the ESC's own dead band, and ``speed_i`` the plant's actuator state,
+the lagged thrust in N (docs/plant.md), so the axes say that instead of volts and V_tach.
 * ``nav_error``        navigation error, estimate - truth, in x, y, z (m) and psi (deg)
 """
 
@@ -24,6 +29,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -68,12 +74,41 @@ SPECTRUM_WINDOW_S = (10.0, 20.0)
 SPECTRUM_FMAX_HZ = 10.0
 
 
-def thruster_limits(vehicle: str | None = None) -> tuple[tuple[float, float], float]:
-    """((lower, upper) edge of the dead zone, saturation) of the actuator command: the plant's
-    thruster parameters of ``vehicle`` (None or a vehicle that is no committed file: the default
-    vehicle), so the figures draw what the plant does rather than a copy of its numbers. A DC
-    motor's in V (both dead-zone widths are non-negative, docs/architecture.md); an ESC's on
-    the normalised command, the dead band being its curve's first point (docs/plant.md)."""
+@dataclass(frozen=True)
+class ActuatorAxes:
+    """What the actuator columns of a run mean on its vehicle, for the axes of Figs. 16-19."""
+
+    esc: bool  # thruster.kind esc: normalised command, state = lagged thrust
+    band: tuple[float, float]  # (lower, upper) edge of the dead zone / ESC dead band
+    vmax: float  # command saturation
+
+    @property
+    def command(self) -> str:
+        return "ESC command (normalised)" if self.esc else "armature voltage (V)"
+
+    @property
+    def band_label(self) -> str:
+        return "ESC dead band" if self.esc else "dead zone"
+
+    @property
+    def limit_label(self) -> str:
+        return "command limit" if self.esc else "DAC limit"
+
+    @property
+    def state_name(self) -> str:
+        """What speed_i holds: the motor speed, or the ESC thruster's lagged thrust."""
+        return "thrust state" if self.esc else "speed"
+
+    @property
+    def state_unit(self) -> str:
+        return "N" if self.esc else "V_tach"
+
+
+def actuator_axes(vehicle: str | None = None) -> ActuatorAxes:
+    """The plant's thruster parameters of ``vehicle`` (None or a vehicle that is no committed
+    file: the default vehicle), so the figures draw what the plant does rather than a copy of
+    its numbers. A DC motor's dead zone in V (both widths non-negative, docs/architecture.md);
+    an ESC's dead band on the normalised command, its curve's first point (docs/plant.md)."""
     from rovhil import vehicles
     from rovhil.plant import Plant
 
@@ -82,9 +117,16 @@ def thruster_limits(vehicle: str | None = None) -> tuple[tuple[float, float], fl
     with Plant(vehicle) as p:
         if p.get("thruster.kind") > 0.5:
             edge = p.get("thruster.esc.cmd.1")
-            return (-edge, edge), p.get("thruster.vmax")
+            return ActuatorAxes(True, (-edge, edge), p.get("thruster.vmax"))
         dead_zone = (-p.get("thruster.deadzone_neg_v"), p.get("thruster.deadzone_pos_v"))
-        return dead_zone, p.get("thruster.vmax")
+        return ActuatorAxes(False, dead_zone, p.get("thruster.vmax"))
+
+
+def thruster_limits(vehicle: str | None = None) -> tuple[tuple[float, float], float]:
+    """((lower, upper) edge of the dead zone, saturation) of the actuator command of
+    ``vehicle`` (:func:`actuator_axes`)."""
+    a = actuator_axes(vehicle)
+    return a.band, a.vmax
 
 
 class Run:
@@ -264,34 +306,42 @@ def fig_sliding(runs: Sequence[Run]) -> Figure:
     return _finish(fig, "Fig. 15: sliding surfaces s_eta (solid) and s_r (dotted)", runs)
 
 
+def _actuator(runs: Sequence[Run]) -> ActuatorAxes:
+    return actuator_axes(_ref_run(runs).log.vehicle)
+
+
 def fig_voltage(runs: Sequence[Run]) -> Figure:
     fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
-    dead_zone, vmax = thruster_limits(_ref_run(runs).log.vehicle)
+    act = _actuator(runs)
     for ax, i in zip(axes, (1, 2)):
-        ax.axhspan(*dead_zone, color="grey", alpha=0.15, label="dead zone")
-        for lim in (-vmax, vmax):
+        ax.axhspan(*act.band, color="grey", alpha=0.15, label=act.band_label)
+        for lim in (-act.vmax, act.vmax):
             ax.axhline(lim, color="red", linewidth=0.7, linestyle="--")
         for r in runs:
             ax.plot(r.t, r.log[f"volt_{i}"], **r.style(linewidth=0.7, alpha=0.85))
-        ax.set_ylabel(f"T{i} armature voltage (V)")
-        ax.set_ylim(-vmax * 1.1, vmax * 1.1)
+        ax.set_ylabel(f"T{i} {act.command}")
+        ax.set_ylim(-act.vmax * 1.1, act.vmax * 1.1)
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time (s)")
-    return _finish(
-        fig, "Fig. 16: armature voltage commands of T1, T2 (grey: dead zone, red: DAC limit)", runs
-    )
+    what = "ESC commands" if act.esc else "armature voltage commands"
+    return _finish(fig, f"Fig. 16: {what} of T1, T2 (grey: {act.band_label}, red: "
+                        f"{act.limit_label})", runs)
 
 
 def fig_speed(runs: Sequence[Run]) -> Figure:
     fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    act = _actuator(runs)
     for ax, i in zip(axes, (1, 2)):
         for r in runs:
             ax.plot(r.t, r.log[f"speed_{i}"], **r.style(linewidth=0.7, alpha=0.85))
         ax.axhline(0.0, color="black", linewidth=0.6)
-        ax.set_ylabel(f"motor {i} speed (V_tach)")
+        who = f"T{i}" if act.esc else f"motor {i}"
+        ax.set_ylabel(f"{who} {act.state_name} ({act.state_unit})")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time (s)")
-    return _finish(fig, "Fig. 17: motor speeds of T1, T2 (true, tachometer volts)", runs)
+    what = ("thruster states of T1, T2 (lagged thrust, N, before efficiency)" if act.esc
+            else "motor speeds of T1, T2 (true, tachometer volts)")
+    return _finish(fig, f"Fig. 17: {what}", runs)
 
 
 def speed_spectrum(
@@ -324,12 +374,13 @@ def fig_spectrum(runs: Sequence[Run], motor: int) -> Figure:
         ax.text(0.5, 0.5, f"no samples in {lo:g}-{hi:g} s", transform=ax.transAxes, ha="center")
     ax.set_xlim(0.0, SPECTRUM_FMAX_HZ)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"motor {motor} speed amplitude (V_tach)")
+    act = _actuator(runs)
+    who = f"T{motor}" if act.esc else f"motor {motor}"
+    ax.set_ylabel(f"{who} {act.state_name} amplitude ({act.state_unit})")
     ax.grid(True, alpha=0.3)
     n = 18 if motor == 1 else 19
-    return _finish(
-        fig, f"Fig. {n}: amplitude spectrum of motor {motor} speed over {lo:g}-{hi:g} s", runs
-    )
+    return _finish(fig, f"Fig. {n}: amplitude spectrum of {who} {act.state_name} over "
+                        f"{lo:g}-{hi:g} s", runs)
 
 
 def fig_nav_error(runs: Sequence[Run]) -> Figure:
