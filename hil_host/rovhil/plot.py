@@ -81,27 +81,20 @@ class ActuatorAxes:
     esc: bool  # thruster.kind esc: normalised command, state = lagged thrust
     band: tuple[float, float]  # (lower, upper) edge of the dead zone / ESC dead band
     vmax: float  # command saturation
+    command: str  # what volt_i is
+    band_label: str
+    limit_label: str
+    state_name: str  # what speed_i is: the motor speed, or the ESC thruster's lagged thrust
+    state_unit: str
 
-    @property
-    def command(self) -> str:
-        return "ESC command (normalised)" if self.esc else "armature voltage (V)"
 
-    @property
-    def band_label(self) -> str:
-        return "ESC dead band" if self.esc else "dead zone"
-
-    @property
-    def limit_label(self) -> str:
-        return "command limit" if self.esc else "DAC limit"
-
-    @property
-    def state_name(self) -> str:
-        """What speed_i holds: the motor speed, or the ESC thruster's lagged thrust."""
-        return "thrust state" if self.esc else "speed"
-
-    @property
-    def state_unit(self) -> str:
-        return "N" if self.esc else "V_tach"
+#: The labels of ActuatorAxes by actuator kind (esc or not).
+_ACTUATOR_LABELS = {
+    True: {"command": "ESC command (normalised)", "band_label": "ESC dead band",
+           "limit_label": "command limit", "state_name": "thrust state", "state_unit": "N"},
+    False: {"command": "armature voltage (V)", "band_label": "dead zone",
+            "limit_label": "DAC limit", "state_name": "speed", "state_unit": "V_tach"},
+}
 
 
 def actuator_axes(vehicle: str | None = None) -> ActuatorAxes:
@@ -117,9 +110,10 @@ def actuator_axes(vehicle: str | None = None) -> ActuatorAxes:
     with Plant(vehicle) as p:
         if p.get("thruster.kind") > 0.5:
             edge = p.get("thruster.esc.cmd.1")
-            return ActuatorAxes(True, (-edge, edge), p.get("thruster.vmax"))
+            return ActuatorAxes(True, (-edge, edge), p.get("thruster.vmax"),
+                                **_ACTUATOR_LABELS[True])
         dead_zone = (-p.get("thruster.deadzone_neg_v"), p.get("thruster.deadzone_pos_v"))
-        return ActuatorAxes(False, dead_zone, p.get("thruster.vmax"))
+        return ActuatorAxes(False, dead_zone, p.get("thruster.vmax"), **_ACTUATOR_LABELS[False])
 
 
 def thruster_limits(vehicle: str | None = None) -> tuple[tuple[float, float], float]:
