@@ -96,6 +96,40 @@ static void b_matrix(const plant_cfg *c, double b[6 * NTHR])
     }
 }
 
+/* The constants of plant_deriv() (plant_derived in plant_internal.h), from p->cfg, p->minv and
+ * p->bmat. */
+static void deriv_constants(rovplant *p)
+{
+    const plant_cfg *c = &p->cfg;
+    plant_derived *d = &p->d;
+    for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j < 6; ++j) {
+            d->minv_t[j * 6 + i] = p->minv[i * 6 + j];
+        }
+    }
+    d->esc = c->kind > 0.5;
+    for (int i = 0; i < NTHR; ++i) {
+        for (int k = 0; k < 6; ++k) {
+            d->bcol[i][k] = p->bmat[k * NTHR + i];
+        }
+        d->thr_coef[i] = d->esc ? c->thr[i].eff : c->thr[i].eff * c->kt;
+    }
+    d->act_gain = d->esc ? 1.0 : c->km;
+    d->mg = c->mass * c->g;
+    d->profile = (c->profile > 1.5) ? 2 : (c->profile > 0.5) ? 1 : 0;
+    {
+        /* Eq. 41, with the standard decomposition of the second segment (docs/plant.md). */
+        const double a = c->alpha_deg * DEG, b = c->beta_deg * DEG;
+        d->vc_eq41[0] = c->va * cos(a) * cos(b);
+        d->vc_eq41[1] = c->va * sin(b);
+        d->vc_eq41[2] = c->va * sin(a) * cos(b);
+    }
+    d->rate[S_IMU] = c->imu_rate;
+    d->rate[S_DVL] = c->dvl_rate;
+    d->rate[S_DEPTH] = c->depth_rate;
+    d->rate[S_HDG] = c->hdg_rate;
+}
+
 int plant_update_derived(rovplant *p)
 {
     double m[36];
@@ -106,6 +140,7 @@ int plant_update_derived(rovplant *p)
     }
     memcpy(p->minv, inv, sizeof inv);
     b_matrix(&p->cfg, p->bmat);
+    deriv_constants(p);
     return 0;
 }
 
@@ -115,11 +150,12 @@ int plant_update_derived(rovplant *p)
 /* Earth-frame current at plant time t_plant (Eq. 41 or the piecewise profile). Both schedules
  * count from current.t0_s: Eq. 41 is written in the paper's trajectory time, so a harness that
  * tracks after an alignment phase sets t0 to the start of tracking. */
-static void current_ned(const plant_cfg *c, double t_plant, double vc[3])
+static void current_ned(const rovplant *p, double t_plant, double vc[3])
 {
+    const plant_cfg *c = &p->cfg;
     const double t = t_plant - c->t0;
     vc[0] = vc[1] = vc[2] = 0.0;
-    if (c->profile > 1.5) {
+    if (p->d.profile == 2) {
         const int n = (int)c->seg_count;
         int best = -1;
         for (int i = 0; i < n; ++i) {
@@ -132,27 +168,35 @@ static void current_ned(const plant_cfg *c, double t_plant, double vc[3])
             vc[1] = c->seg[best].v[1];
             vc[2] = c->seg[best].v[2];
         }
-    } else if (c->profile > 0.5) {
-        /* Eq. 41, with the standard decomposition of the second segment (docs/plant.md). */
+    } else if (p->d.profile == 1) {
+        /* Eq. 41; the second segment's vector is constant (deriv_constants). */
         if (t >= 20.0 && t < 50.0) {
             vc[0] = 0.5;
         } else if (t >= 50.0 && t < 100.0) {
-            const double a = c->alpha_deg * DEG, b = c->beta_deg * DEG;
-            vc[0] = c->va * cos(a) * cos(b);
-            vc[1] = c->va * sin(b);
-            vc[2] = c->va * sin(a) * cos(b);
+            vc[0] = p->d.vc_eq41[0];
+            vc[1] = p->d.vc_eq41[1];
+            vc[2] = p->d.vc_eq41[2];
         }
     }
 }
 
 /* Thrust of thruster i from its actuator state s: KT |w| w for dc_motor (Eq. 15), the lagged
- * thrust itself for esc; times the thruster's efficiency. */
-static double thrust_of(const plant_cfg *c, int i, double s)
+ * thrust itself for esc; times the thruster's efficiency (thr_coef = eff or eff KT). */
+static inline double thrust_of(const plant_derived *d, int i, double s)
 {
-    if (c->kind > 0.5) {
-        return c->thr[i].eff * s;
+    if (d->esc) {
+        return d->thr_coef[i] * s;
     }
-    return c->thr[i].eff * c->kt * fabs(s) * s;
+    return d->thr_coef[i] * fabs(s) * s;
+}
+
+/* v clamped to [lo, hi] (lo <= hi, v not NaN): fmin(fmax(v, lo), hi) without the calls. */
+static inline double clamp(double v, double lo, double hi)
+{
+    if (v < lo) {
+        return lo;
+    }
+    return (v > hi) ? hi : v;
 }
 
 /* Linear interpolation of one branch of the ESC curve at |u| (saturated to the last point). */
@@ -174,7 +218,7 @@ static double esc_branch(const plant_cfg *c, const double *f, double a)
 
 double plant_esc_thrust(const plant_cfg *c, double u)
 {
-    u = isfinite(u) ? fmin(fmax(u, -1.0), 1.0) : 0.0;
+    u = isfinite(u) ? clamp(u, -1.0, 1.0) : 0.0;
     return (u >= 0.0) ? esc_branch(c, c->esc_fwd, u) : -esc_branch(c, c->esc_rev, -u);
 }
 
@@ -189,42 +233,53 @@ void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_in
                  double dx[NX])
 {
     const plant_cfg *c = &p->cfg;
+    const plant_derived *d = &p->d;
     double r[9];
-    double tau[6] = {0};
+    double tau[6];
     double rhs[6];
     double vcn[3], vcb[3], nur[6], tmp[3], tmp2[3], a1[3], a2[3];
     const double *v = &x[7];
     const double *w = &x[10];
+    const int n = (int)c->n_thr; /* >= 1: a vehicle has a thruster */
     quat_to_r(&x[3], r);
 
-    for (int i = 0; i < NTHR; ++i) {
-        dx[13 + i] = 0.0;
-    }
+    /* dx[13 + i] for the vehicle's n thrusters only: the slots past them stay zero, and rk4()
+     * integrates the first 13 + n states. */
     if (in->mode == IN_FORCE) {
         memcpy(tau, in->u, sizeof tau);
-    } else {
-        const int n = (int)c->n_thr;
-        /* The actuator's target: Km ve for the motor (Eq. 15), the curve's thrust for an ESC. */
-        const double gain = (c->kind > 0.5) ? 1.0 : c->km;
-        double f[NTHR] = {0.0}; /* n >= 1 (a vehicle has a thruster); zeros beyond it */
         for (int i = 0; i < n; ++i) {
-            const double s = (in->mode == IN_SPEEDS) ? in->u[i] : x[13 + i];
-            f[i] = thrust_of(c, i, s);
-            dx[13 + i] = (in->mode == IN_VOLTS) ? (gain * in->u[i] - x[13 + i]) / c->tau_s : 0.0;
+            dx[13 + i] = 0.0;
         }
-        /* tau = B f, summed left to right from thruster 1 (the order fixes the rounding). */
-        for (int k = 0; k < 6; ++k) {
-            const double *b = &p->bmat[(size_t)k * NTHR];
-            double acc = b[0] * f[0];
-            for (int i = 1; i < n; ++i) {
-                acc += b[i] * f[i];
+    } else {
+        /* The actuator's target: Km ve for the motor (Eq. 15), the curve's thrust for an ESC. */
+        const double *s = (in->mode == IN_SPEEDS) ? in->u : &x[13];
+        double f[NTHR];
+        for (int i = 0; i < n; ++i) {
+            f[i] = thrust_of(d, i, s[i]);
+        }
+        if (in->mode == IN_VOLTS) {
+            for (int i = 0; i < n; ++i) {
+                dx[13 + i] = (d->act_gain * in->u[i] - x[13 + i]) / c->tau_s;
             }
-            tau[k] = acc;
+        } else {
+            for (int i = 0; i < n; ++i) {
+                dx[13 + i] = 0.0;
+            }
+        }
+        /* tau = B f, each component summed left to right from thruster 1 (the order fixes the
+         * rounding); B column by column so the six sums advance together. */
+        for (int k = 0; k < 6; ++k) {
+            tau[k] = d->bcol[0][k] * f[0];
+        }
+        for (int i = 1; i < n; ++i) {
+            for (int k = 0; k < 6; ++k) {
+                tau[k] += d->bcol[i][k] * f[i];
+            }
         }
     }
 
     /* Current in body axes and relative velocity. */
-    current_ned(c, t, vcn);
+    current_ned(p, t, vcn);
     for (int k = 0; k < 3; ++k) {
         vcb[k] = r[k] * vcn[0] + r[3 + k] * vcn[1] + r[6 + k] * vcn[2];
         nur[k] = v[k] - vcb[k];
@@ -281,7 +336,7 @@ void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_in
         const double e3b[3] = {r[6], r[7], r[8]}; /* R^T [0 0 1] */
         double fg[3], fb[3];
         for (int k = 0; k < 3; ++k) {
-            fg[k] = c->mass * c->g * e3b[k];
+            fg[k] = d->mg * e3b[k];
             fb[k] = -c->buoy * e3b[k];
             rhs[k] += fg[k] + fb[k];
         }
@@ -298,10 +353,19 @@ void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_in
         rhs[k] -= c->added[k] * tmp[k];
     }
 
-    for (int i = 0; i < 6; ++i) {
-        const double *mi = &p->minv[(size_t)i * 6u];
-        dx[7 + i] = mi[0] * rhs[0] + mi[1] * rhs[1] + mi[2] * rhs[2] + mi[3] * rhs[3] +
-                    mi[4] * rhs[4] + mi[5] * rhs[5];
+    /* nu' = M^-1 rhs, row i summed left to right over j (as M^-1's row times rhs), the six
+     * rows together from M^-1's columns. */
+    {
+        double nd[6];
+        for (int i = 0; i < 6; ++i) {
+            nd[i] = d->minv_t[i] * rhs[0];
+        }
+        for (int j = 1; j < 6; ++j) {
+            for (int i = 0; i < 6; ++i) {
+                nd[i] += d->minv_t[j * 6 + i] * rhs[j];
+            }
+        }
+        memcpy(&dx[7], nd, sizeof nd);
     }
 
     /* Kinematics (Eq. 7): p' = R v, q' = 0.5 q (x) [0, w]. */
@@ -320,28 +384,31 @@ void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_in
 /* ------------------------------------------------------------------------------------------ */
 /* Stepping.                                                                                   */
 
+/* One RK4 step of the first 13 + n states (the thruster slots past the vehicle's n stay
+ * zero: plant_deriv() leaves them alone). */
 static void rk4(rovplant *p, const plant_input *in, double dt)
 {
     double k1[NX], k2[NX], k3[NX], k4[NX], xs[NX];
     double h;
+    const int nx = 13 + (int)p->cfg.n_thr;
     if (!(dt > 0.0) || !isfinite(dt)) {
         dt = p->cfg.dt;
     }
     h = 0.5 * dt;
     plant_deriv(p, p->t, p->x, in, k1);
-    for (int i = 0; i < NX; ++i) {
+    for (int i = 0; i < nx; ++i) {
         xs[i] = p->x[i] + h * k1[i];
     }
     plant_deriv(p, p->t + h, xs, in, k2);
-    for (int i = 0; i < NX; ++i) {
+    for (int i = 0; i < nx; ++i) {
         xs[i] = p->x[i] + h * k2[i];
     }
     plant_deriv(p, p->t + h, xs, in, k3);
-    for (int i = 0; i < NX; ++i) {
+    for (int i = 0; i < nx; ++i) {
         xs[i] = p->x[i] + dt * k3[i];
     }
     plant_deriv(p, p->t + dt, xs, in, k4);
-    for (int i = 0; i < NX; ++i) {
+    for (int i = 0; i < nx; ++i) {
         p->x[i] += (dt / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
     {
@@ -354,7 +421,7 @@ static void rk4(rovplant *p, const plant_input *in, double dt)
     p->t += dt;
     p->last_in = *in;
     for (int i = 0; i < (int)p->cfg.n_thr; ++i) {
-        p->thrust[i] = (in->mode == IN_FORCE) ? 0.0 : thrust_of(&p->cfg, i, p->x[13 + i]);
+        p->thrust[i] = (in->mode == IN_FORCE) ? 0.0 : thrust_of(&p->d, i, p->x[13 + i]);
     }
     plant_sample_due(p);
 }
@@ -366,25 +433,32 @@ static void sanitize(const double *in, double *out, int n)
     }
 }
 
+/* The effective motor input of command va (Eq. 9 and the dead zone of docs/architecture.md),
+ * or the ESC's thrust for an ESC thruster. */
+static inline double thruster_input(const plant_cfg *c, int esc, double va)
+{
+    if (esc) {
+        return plant_esc_thrust(c, va);
+    }
+    /* Saturation, then the asymmetric dead zone (docs/architecture.md); dz_neg is the width of
+     * the negative side, so its edge is at -dz_neg. */
+    va = isfinite(va) ? va : 0.0;
+    va = clamp(va, -c->vmax, c->vmax);
+    if (va > c->dz_pos) {
+        return va - c->dz_pos;
+    }
+    if (va < -c->dz_neg) {
+        return va + c->dz_neg;
+    }
+    return 0.0;
+}
+
 double rovplant_thruster_volts(const rovplant *p, double va)
 {
     if (p == NULL) {
         return 0.0;
     }
-    if (p->cfg.kind > 0.5) {
-        return plant_esc_thrust(&p->cfg, va);
-    }
-    /* Saturation, then the asymmetric dead zone (docs/architecture.md); dz_neg is the width of
-     * the negative side, so its edge is at -dz_neg. */
-    va = isfinite(va) ? va : 0.0;
-    va = fmin(fmax(va, -p->cfg.vmax), p->cfg.vmax);
-    if (va > p->cfg.dz_pos) {
-        return va - p->cfg.dz_pos;
-    }
-    if (va < -p->cfg.dz_neg) {
-        return va + p->cfg.dz_neg;
-    }
-    return 0.0;
+    return thruster_input(&p->cfg, p->d.esc, va);
 }
 
 int rovplant_step_volts(rovplant *p, const double *cmd, size_t n, double dt_s)
@@ -396,7 +470,7 @@ int rovplant_step_volts(rovplant *p, const double *cmd, size_t n, double dt_s)
     memset(&in, 0, sizeof in);
     in.mode = IN_VOLTS;
     for (size_t i = 0; i < n; ++i) {
-        in.u[i] = rovplant_thruster_volts(p, cmd[i]);
+        in.u[i] = thruster_input(&p->cfg, p->d.esc, cmd[i]);
     }
     rk4(p, &in, dt_s);
     return 0;
@@ -478,7 +552,7 @@ void rovplant_get_current_ned(const rovplant *p, double vc[3])
     if (p == NULL || vc == NULL) {
         return;
     }
-    current_ned(&p->cfg, p->t, vc);
+    current_ned(p, p->t, vc);
 }
 
 void rovplant_get_quat(const rovplant *p, double q[4])

@@ -89,11 +89,28 @@ typedef struct {
 
 enum { S_IMU, S_DVL, S_DEPTH, S_HDG, S_COUNT };
 
+/* Constants of plant_deriv() made from the configuration by plant_update_derived(), so that a
+ * derivative evaluation (four per RK4 step) does not redo them. Each is the very double the
+ * model's expression gives: C evaluates a * b * c as (a * b) * c, so a precomputed a * b leaves
+ * the product unchanged, and the transposed tables hold the same numbers in another order. */
+typedef struct {
+    double minv_t[36];     /* M^-1 column-major: column j of M^-1 at [6 j .. 6 j + 5] */
+    double bcol[NTHR][6];  /* B column-major: thruster i's column [d_i; r_i x d_i] */
+    double thr_coef[NTHR]; /* thrust per actuator state: eff (esc), eff * KT (dc_motor, Eq. 15) */
+    double act_gain;       /* actuator target per effective input: 1 (esc), Km (dc_motor) */
+    double mg;             /* mass * g */
+    double vc_eq41[3];     /* Eq. 41's current from 50 to 100 s (cos/sin of constant angles) */
+    double rate[S_COUNT];  /* the sensors' rates, Hz */
+    int esc;               /* cfg.kind > 0.5 */
+    int profile;           /* the current: 0 none, 1 Eq. 41, 2 segments (cfg.profile) */
+} plant_derived;
+
 struct rovplant {
     plant_cfg cfg;
     /* derived */
     double minv[36];
     double bmat[6 * NTHR]; /* row-major, stride NTHR */
+    plant_derived d;
     /* state */
     double x[NX];
     double t;
