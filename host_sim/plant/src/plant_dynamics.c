@@ -141,6 +141,7 @@ int plant_update_derived(rovplant *p)
     memcpy(p->minv, inv, sizeof inv);
     b_matrix(&p->cfg, p->bmat);
     deriv_constants(p);
+    p->stage1_ok = 0;
     return 0;
 }
 
@@ -222,6 +223,24 @@ double plant_esc_thrust(const plant_cfg *c, double u)
     return (u >= 0.0) ? esc_branch(c, c->esc_fwd, u) : -esc_branch(c, c->esc_rev, -u);
 }
 
+/* dx[13 + i], the actuator states' rates, for the vehicle's n thrusters only (the slots past
+ * them stay zero, and rk4() integrates the first 13 + n states): toward the target Km ve for
+ * the motor (Eq. 15), the curve's thrust for an ESC (the input is that thrust already). */
+static void actuator_rates(const rovplant *p, const double x[NX], const plant_input *in,
+                           double dx[NX])
+{
+    const int n = (int)p->cfg.n_thr;
+    if (in->mode == IN_VOLTS) {
+        for (int i = 0; i < n; ++i) {
+            dx[13 + i] = (p->d.act_gain * in->u[i] - x[13 + i]) / p->cfg.tau_s;
+        }
+    } else {
+        for (int i = 0; i < n; ++i) {
+            dx[13 + i] = 0.0;
+        }
+    }
+}
+
 /*
  * dx = f(t, x, input). The dynamics (Fossen 2011 Eqs. 6.1, 10.x with current):
  *   M_RB nu' + C_RB(nu) nu + M_A nu_r' + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau
@@ -243,37 +262,22 @@ void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_in
     const int n = (int)c->n_thr; /* >= 1: a vehicle has a thruster */
     quat_to_r(&x[3], r);
 
-    /* dx[13 + i] for the vehicle's n thrusters only: the slots past them stay zero, and rk4()
-     * integrates the first 13 + n states. */
+    actuator_rates(p, x, in, dx);
     if (in->mode == IN_FORCE) {
         memcpy(tau, in->u, sizeof tau);
-        for (int i = 0; i < n; ++i) {
-            dx[13 + i] = 0.0;
-        }
     } else {
-        /* The actuator's target: Km ve for the motor (Eq. 15), the curve's thrust for an ESC. */
+        /* tau = B f, f_i the thrusts, each component summed left to right from thruster 1
+         * (the order fixes the rounding); B column by column so the six sums advance
+         * together. */
         const double *s = (in->mode == IN_SPEEDS) ? in->u : &x[13];
-        double f[NTHR];
-        for (int i = 0; i < n; ++i) {
-            f[i] = thrust_of(d, i, s[i]);
-        }
-        if (in->mode == IN_VOLTS) {
-            for (int i = 0; i < n; ++i) {
-                dx[13 + i] = (d->act_gain * in->u[i] - x[13 + i]) / c->tau_s;
-            }
-        } else {
-            for (int i = 0; i < n; ++i) {
-                dx[13 + i] = 0.0;
-            }
-        }
-        /* tau = B f, each component summed left to right from thruster 1 (the order fixes the
-         * rounding); B column by column so the six sums advance together. */
+        const double f0 = thrust_of(d, 0, s[0]);
         for (int k = 0; k < 6; ++k) {
-            tau[k] = d->bcol[0][k] * f[0];
+            tau[k] = d->bcol[0][k] * f0;
         }
         for (int i = 1; i < n; ++i) {
+            const double fi = thrust_of(d, i, s[i]);
             for (int k = 0; k < 6; ++k) {
-                tau[k] += d->bcol[i][k] * f[i];
+                tau[k] += d->bcol[i][k] * fi;
             }
         }
     }
@@ -395,7 +399,13 @@ static void rk4(rovplant *p, const plant_input *in, double dt)
         dt = p->cfg.dt;
     }
     h = 0.5 * dt;
-    plant_deriv(p, p->t, p->x, in, k1);
+    if (p->stage1_ok && in->mode == IN_VOLTS) {
+        memcpy(k1, p->stage1, sizeof p->stage1);
+        actuator_rates(p, p->x, in, k1);
+    } else {
+        plant_deriv(p, p->t, p->x, in, k1);
+    }
+    p->stage1_ok = 0;
     for (int i = 0; i < nx; ++i) {
         xs[i] = p->x[i] + h * k1[i];
     }
@@ -488,6 +498,7 @@ int rovplant_step_speeds(rovplant *p, const double *speed, size_t n, double dt_s
     for (size_t i = 0; i < n; ++i) {
         p->x[13 + i] = in.u[i];
     }
+    p->stage1_ok = 0;
     rk4(p, &in, dt_s);
     return 0;
 }
@@ -574,6 +585,7 @@ int rovplant_set_nu(rovplant *p, const double nu[6])
         }
     }
     memcpy(&p->x[7], nu, 6 * sizeof nu[0]);
+    p->stage1_ok = 0;
     return 0;
 }
 

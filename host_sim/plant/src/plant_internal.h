@@ -116,9 +116,16 @@ struct rovplant {
     double t;
     double thrust[NTHR];
     plant_input last_in;
+    /* The first 13 derivatives at (t, x) under a voltage input, as the IMU sample computed them
+     * (sample_imu): they do not depend on the voltages (the thrust is the actuator state's),
+     * so the next RK4 step starts from them. Valid while stage1_ok, which every change of the
+     * state, the time or the configuration clears. */
+    double stage1[13];
+    int stage1_ok;
     /* sensors */
     prng rng[S_COUNT];
     uint64_t next_n[S_COUNT];
+    double next_d[S_COUNT]; /* (double)next_n: the due test without a conversion */
     double gyro_bias[3], acc_bias[3], dvl_bias[3];
     double dvl_drop_until;
     unsigned pending;

@@ -61,20 +61,6 @@ static double prng_normal(prng *r)
 /* ------------------------------------------------------------------------------------------ */
 /* Sensors.                                                                                    */
 
-static double sensor_rate(const plant_cfg *c, int s)
-{
-    switch (s) {
-    case S_IMU:
-        return c->imu_rate;
-    case S_DVL:
-        return c->dvl_rate;
-    case S_DEPTH:
-        return c->depth_rate;
-    default:
-        return c->hdg_rate;
-    }
-}
-
 static void sample_imu(rovplant *p)
 {
     const plant_cfg *c = &p->cfg;
@@ -83,6 +69,10 @@ static void sample_imu(rovplant *p)
     const double *w = &p->x[10];
     const double *wd = &dx[10];
     plant_deriv(p, p->t, p->x, &p->last_in, dx);
+    if (p->last_in.mode == IN_VOLTS) {
+        memcpy(p->stage1, dx, sizeof p->stage1); /* the next step's first stage (rk4) */
+        p->stage1_ok = 1;
+    }
     quat_to_r(&p->x[3], r);
     /* Acceleration of CO over ground in body axes: v' + w x v; lever arm to the IMU. */
     cross3(w, v, a);
@@ -176,12 +166,12 @@ static void sample_heading(rovplant *p)
 void plant_sample_due(rovplant *p)
 {
     for (int s = 0; s < S_COUNT; ++s) {
-        const double rate = sensor_rate(&p->cfg, s);
+        const double rate = p->d.rate[s];
         /* Due when t * rate reaches the next sample index. The same tolerance (in samples)
          * decides "due" and the next index, so a time a hair below a sample instant can never
          * re-arm the index it just sampled (which once doubled the IMU rate from t = 41 s). */
         const double tol = 1e-6;
-        if (!(rate > 0.0) || p->t * rate + tol < (double)p->next_n[s]) {
+        if (!(rate > 0.0) || p->t * rate + tol < p->next_d[s]) {
             continue;
         }
         switch (s) {
@@ -201,6 +191,7 @@ void plant_sample_due(rovplant *p)
         p->pending |= 1u << s;
         p->latest.t_s = p->t;
         p->next_n[s] = (uint64_t)floor(p->t * rate + tol) + 1u;
+        p->next_d[s] = (double)p->next_n[s];
     }
 }
 
@@ -210,6 +201,7 @@ void plant_sensors_reset(rovplant *p, uint64_t seed)
     for (int s = 0; s < S_COUNT; ++s) {
         prng_seed(&p->rng[s], seed, (uint64_t)s + 1u);
         p->next_n[s] = 1u;
+        p->next_d[s] = 1.0;
     }
     /* Turn-on biases, uniform within the stated figures. */
     for (int k = 0; k < 3; ++k) {

@@ -72,6 +72,7 @@ void rovplant_reset(rovplant *p, const double eta0[6], uint64_t seed)
         p->x[3] = 1.0;
     }
     p->t = 0.0;
+    p->stage1_ok = 0;
     memset(p->thrust, 0, sizeof p->thrust);
     memset(&p->last_in, 0, sizeof p->last_in);
     p->last_in.mode = IN_FORCE;
