@@ -231,8 +231,12 @@ static void actuator_rates(const rovplant *p, const double x[NX], const plant_in
 {
     const int n = (int)p->cfg.n_thr;
     if (in->mode == IN_VOLTS) {
+        const double gain = p->d.act_gain, tau_s = p->cfg.tau_s;
+        const double *u = in->u;
+        const double *s = &x[13];
+        double *ds = &dx[13];
         for (int i = 0; i < n; ++i) {
-            dx[13 + i] = (p->d.act_gain * in->u[i] - x[13 + i]) / p->cfg.tau_s;
+            ds[i] = (gain * u[i] - s[i]) / tau_s;
         }
     } else {
         for (int i = 0; i < n; ++i) {

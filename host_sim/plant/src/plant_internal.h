@@ -227,7 +227,7 @@ int plant_update_derived(rovplant *p);
 
 /* plant_dynamics.c: dx = f(t, x, input), the model's derivative. */
 void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_input *in,
-                 double dx[NX]);
+                 double dx[restrict NX]);
 
 /* plant_sensors.c: re-seeds the noise streams, draws the turn-on biases, clears the samples. */
 void plant_sensors_reset(rovplant *p, uint64_t seed);
