@@ -226,7 +226,7 @@ double plant_esc_thrust(const plant_cfg *c, double u)
 /* dx[13 + i], the actuator states' rates, for the vehicle's n thrusters only (the slots past
  * them stay zero, and rk4() integrates the first 13 + n states): toward the target Km ve for
  * the motor (Eq. 15), the curve's thrust for an ESC (the input is that thrust already). */
-static void actuator_rates(const rovplant *p, const double x[NX], const plant_input *in,
+static void actuator_rates(const rovplant *p, const double *x, const plant_input *in,
                            double dx[NX])
 {
     const int n = (int)p->cfg.n_thr;
@@ -252,8 +252,8 @@ static void actuator_rates(const rovplant *p, const double x[NX], const plant_in
  * NED, v_c^b' = -S(omega) v_c^b. Hence
  *   (M_RB + M_A) nu' = tau - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r - g(eta) + M_A nu_c'.
  */
-void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_input *in,
-                 double dx[NX])
+PLANT_HOT void plant_deriv(const rovplant *p, double t, const double *x,
+                           const plant_input *in, double dx[NX])
 {
     const plant_cfg *c = &p->cfg;
     const plant_derived *d = &p->d;
@@ -394,7 +394,7 @@ void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_in
 
 /* One RK4 step of the first 13 + n states (the thruster slots past the vehicle's n stay
  * zero: plant_deriv() leaves them alone). */
-static void rk4(rovplant *p, const plant_input *in, double dt)
+PLANT_HOT static void rk4(rovplant *p, const plant_input *in, double dt)
 {
     double k1[NX], k2[NX], k3[NX], k4[NX], xs[NX];
     double h;
@@ -403,6 +403,7 @@ static void rk4(rovplant *p, const plant_input *in, double dt)
         dt = p->cfg.dt;
     }
     h = 0.5 * dt;
+    memcpy(xs, p->x, sizeof xs); /* its slots past 13 + n: the state's zeros, never updated */
     if (p->stage1_ok && in->mode == IN_VOLTS) {
         memcpy(k1, p->stage1, sizeof p->stage1);
         actuator_rates(p, p->x, in, k1);

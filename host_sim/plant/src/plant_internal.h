@@ -28,6 +28,21 @@
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
 
+/* The model's hot functions (plant_deriv() and the RK4 step) are built twice by GCC on x86-64
+ * Linux, for the baseline (SSE2) and for AVX2, and the loader runs the one the CPU supports
+ * (target_clones: an ifunc resolved once at start-up). Both do the same IEEE 754 double
+ * operations in the same order, so they give the same bits: AVX2 brings three-operand and
+ * wider vector forms of the same adds, multiplies, divides and square roots, but no fused
+ * multiply-add (FMA is a separate extension, not enabled, so nothing can be contracted). The
+ * AVX2 build takes about a quarter fewer instructions (docs/performance.md). Elsewhere, or
+ * with -DROVPLANT_NO_CLONES, there is one baseline build. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) &&     \
+    !defined(ROVPLANT_NO_CLONES)
+#define PLANT_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define PLANT_HOT
+#endif
+
 /* ------------------------------------------------------------------------------------------ */
 /* Configuration: every field is a named parameter (the table is in plant_params.c).          */
 
@@ -225,9 +240,11 @@ double plant_esc_thrust(const plant_cfg *c, double u);
  * positive definite (p is then unchanged). */
 int plant_update_derived(rovplant *p);
 
-/* plant_dynamics.c: dx = f(t, x, input), the model's derivative. */
-void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_input *in,
-                 double dx[restrict NX]);
+/* plant_dynamics.c: dx = f(t, x, input), the model's derivative. x holds (at least) the first
+ * 13 + n states, n the vehicle's thruster count; dx gets 13 + n rates (its slots past them are
+ * left alone). */
+PLANT_HOT void plant_deriv(const rovplant *p, double t, const double *x, const plant_input *in,
+                           double dx[NX]);
 
 /* plant_sensors.c: re-seeds the noise streams, draws the turn-on biases, clears the samples. */
 void plant_sensors_reset(rovplant *p, uint64_t seed);
