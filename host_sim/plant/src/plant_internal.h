@@ -30,7 +30,8 @@
 
 /* The model's hot functions (plant_deriv() and the RK4 step) are built twice by GCC on x86-64
  * Linux, for the baseline (SSE2) and for AVX2, and the loader runs the one the CPU supports
- * (target_clones: an ifunc resolved once at start-up). Both do the same IEEE 754 double
+ * (target_clones on the definitions: an ifunc resolved once at start-up; a declaration without
+ * it, as callers in other files see it, calls that ifunc). Both do the same IEEE 754 double
  * operations in the same order, so they give the same bits: AVX2 brings three-operand and
  * wider vector forms of the same adds, multiplies, divides and square roots, but no fused
  * multiply-add (FMA is a separate extension, not enabled, so nothing can be contracted). The
@@ -243,8 +244,8 @@ int plant_update_derived(rovplant *p);
 /* plant_dynamics.c: dx = f(t, x, input), the model's derivative. x holds (at least) the first
  * 13 + n states, n the vehicle's thruster count; dx gets 13 + n rates (its slots past them are
  * left alone). */
-PLANT_HOT void plant_deriv(const rovplant *p, double t, const double *x, const plant_input *in,
-                           double dx[NX]);
+void plant_deriv(const rovplant *p, double t, const double *x, const plant_input *in,
+                 double dx[NX]);
 
 /* plant_sensors.c: re-seeds the noise streams, draws the turn-on biases, clears the samples. */
 void plant_sensors_reset(rovplant *p, uint64_t seed);
