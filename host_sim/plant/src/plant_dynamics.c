@@ -151,7 +151,7 @@ int plant_update_derived(rovplant *p)
 /* Earth-frame current at plant time t_plant (Eq. 41 or the piecewise profile). Both schedules
  * count from current.t0_s: Eq. 41 is written in the paper's trajectory time, so a harness that
  * tracks after an alignment phase sets t0 to the start of tracking. */
-static void current_ned(const rovplant *p, double t_plant, double vc[3])
+static inline void current_ned(const rovplant *p, double t_plant, double vc[3])
 {
     const plant_cfg *c = &p->cfg;
     const double t = t_plant - c->t0;
