@@ -448,8 +448,8 @@ static void sanitize(const double *in, double *out, int n)
     }
 }
 
-/* The effective motor input of command va (Eq. 9 and the dead zone of docs/architecture.md),
- * or the ESC's thrust for an ESC thruster. */
+/* The actuator's command stage (rovplant_thruster_volts() of rovplant.h): the effective motor
+ * voltage of armature voltage va for dc_motor, the curve's steady-state thrust for an ESC. */
 static inline double thruster_input(const plant_cfg *c, int esc, double va)
 {
     if (esc) {
