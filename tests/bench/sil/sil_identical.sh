@@ -3,8 +3,9 @@
 # every output byte for byte as it was. Runs two rov_sil executables (e.g. a copy of main's
 # native-release build and this branch's) over the four built-in scenarios x hsmc, sta, pid x
 # the three vehicles, plus a piecewise current (profile 2) and the truth-feedback ablation, and
-# compares log.csv byte for byte and metrics.json without its two timing keys (wall_s,
-# rt_factor: the only outputs that depend on the machine). Exit 0 when all are identical.
+# compares log.csv byte for byte, metrics.json without its two timing keys (wall_s, rt_factor:
+# the only outputs that depend on the machine) and the printed summary without its real-time
+# factor. Exit 0 when all are identical.
 #   BASE=/tmp/rov_sil.main tests/bench/sil/sil_identical.sh "$BASE" build/native-release/bin/rov_sil
 set -euo pipefail
 if [ $# -ne 2 ]; then
@@ -27,9 +28,15 @@ fail=0
 compare() { # name, then the rov_sil arguments
     local name=$1
     shift
-    "$base" "$@" --out "$tmp/base/$name" >/dev/null
-    "$new" "$@" --out "$tmp/new/$name" >/dev/null
+    "$base" "$@" --out "$tmp/base/$name" >"$tmp/base.out" 2>&1
+    "$new" "$@" --out "$tmp/new/$name" >"$tmp/new.out" 2>&1
     runs=$((runs + 1))
+    # The summary line, without its real-time factor and the output directory.
+    if ! cmp -s <(sed -e 's/, [0-9.]*x real time -> .*//' "$tmp/base.out") \
+                <(sed -e 's/, [0-9.]*x real time -> .*//' "$tmp/new.out"); then
+        echo "DIFFERENT summary: $name"
+        fail=1
+    fi
     if ! cmp -s "$tmp/base/$name/log.csv" "$tmp/new/$name/log.csv"; then
         echo "DIFFERENT log.csv: $name"
         fail=1
@@ -63,4 +70,4 @@ if [ "$fail" -ne 0 ]; then
     echo "sil_identical: outputs differ"
     exit 1
 fi
-echo "sil_identical: $runs runs, log.csv and metrics.json (minus wall_s, rt_factor) identical"
+echo "sil_identical: $runs runs, log.csv, metrics.json (minus wall_s, rt_factor) and summary identical"
