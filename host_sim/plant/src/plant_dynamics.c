@@ -341,7 +341,7 @@ PLANT_HOT void plant_deriv(const rovplant *p, double t, const double *x,
 
     /* -g(eta) (Fossen 2011 Eq. 4.6): gravity at r_G, buoyancy at r_B, NED z down. */
     {
-        const double e3b[3] = {r[6], r[7], r[8]}; /* R^T [0 0 1] */
+        const double *e3b = &r[6]; /* R^T [0 0 1], in place (a copy's stores stall the loads) */
         double fg[3], fb[3];
         for (int k = 0; k < 3; ++k) {
             fg[k] = d->mg * e3b[k];
