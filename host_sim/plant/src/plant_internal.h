@@ -28,6 +28,22 @@
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
 
+/* The model's hot functions (plant_deriv() and the RK4 step) are built twice by GCC on x86-64
+ * Linux, for the baseline (SSE2) and for AVX2, and the loader runs the one the CPU supports
+ * (target_clones on the definitions: an ifunc resolved once at start-up; a declaration without
+ * it, as callers in other files see it, calls that ifunc). Both do the same IEEE 754 double
+ * operations in the same order, so they give the same bits: AVX2 brings three-operand and
+ * wider vector forms of the same adds, multiplies, divides and square roots, but no fused
+ * multiply-add (FMA is a separate extension, not enabled, so nothing can be contracted). The
+ * AVX2 build takes about a quarter fewer instructions (docs/performance.md). Elsewhere, or
+ * with -DROVPLANT_NO_CLONES, there is one baseline build. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) &&     \
+    !defined(ROVPLANT_NO_CLONES)
+#define PLANT_HOT __attribute__((target_clones("avx2", "default")))
+#else
+#define PLANT_HOT
+#endif
+
 /* ------------------------------------------------------------------------------------------ */
 /* Configuration: every field is a named parameter (the table is in plant_params.c).          */
 
@@ -89,19 +105,43 @@ typedef struct {
 
 enum { S_IMU, S_DVL, S_DEPTH, S_HDG, S_COUNT };
 
+/* Constants of plant_deriv() made from the configuration by plant_update_derived(), so that a
+ * derivative evaluation (four per RK4 step) does not redo them. Each is the very double the
+ * model's expression gives: C evaluates a * b * c as (a * b) * c, so a precomputed a * b leaves
+ * the product unchanged, and the transposed tables hold the same numbers in another order. */
+typedef struct {
+    double minv_t[36];     /* M^-1 column-major: column j of M^-1 at [6 j .. 6 j + 5] */
+    double bcol[NTHR][6];  /* B column-major: thruster i's column [d_i; r_i x d_i] */
+    double thr_coef[NTHR]; /* thrust per actuator state: eff (esc), eff * KT (dc_motor, Eq. 15) */
+    double act_gain;       /* actuator target per effective input: 1 (esc), Km (dc_motor) */
+    double mg;             /* mass * g */
+    double vc_eq41[3];     /* Eq. 41's current from 50 to 100 s (cos/sin of constant angles) */
+    double rate[S_COUNT];  /* the sensors' rates, Hz */
+    int esc;               /* cfg.kind > 0.5 */
+    int profile;           /* the current: 0 none, 1 Eq. 41, 2 segments (cfg.profile) */
+} plant_derived;
+
 struct rovplant {
     plant_cfg cfg;
     /* derived */
     double minv[36];
     double bmat[6 * NTHR]; /* row-major, stride NTHR */
+    plant_derived d;
     /* state */
     double x[NX];
     double t;
     double thrust[NTHR];
     plant_input last_in;
+    /* The first 13 derivatives at (t, x) under a voltage input, as the IMU sample computed them
+     * (sample_imu): they do not depend on the voltages (the thrust is the actuator state's),
+     * so the next RK4 step starts from them. Valid while stage1_ok, which every change of the
+     * state, the time or the configuration clears. */
+    double stage1[13];
+    int stage1_ok;
     /* sensors */
     prng rng[S_COUNT];
     uint64_t next_n[S_COUNT];
+    double next_d[S_COUNT]; /* (double)next_n: the due test without a conversion */
     double gyro_bias[3], acc_bias[3], dvl_bias[3];
     double dvl_drop_until;
     unsigned pending;
@@ -201,8 +241,10 @@ double plant_esc_thrust(const plant_cfg *c, double u);
  * positive definite (p is then unchanged). */
 int plant_update_derived(rovplant *p);
 
-/* plant_dynamics.c: dx = f(t, x, input), the model's derivative. */
-void plant_deriv(const rovplant *p, double t, const double x[NX], const plant_input *in,
+/* plant_dynamics.c: dx = f(t, x, input), the model's derivative. x holds (at least) the first
+ * 13 + n states, n the vehicle's thruster count; dx gets 13 + n rates (its slots past them are
+ * left alone). */
+void plant_deriv(const rovplant *p, double t, const double *x, const plant_input *in,
                  double dx[NX]);
 
 /* plant_sensors.c: re-seeds the noise streams, draws the turn-on biases, clears the samples. */
