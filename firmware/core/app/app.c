@@ -11,6 +11,7 @@ static const param_desc k_app_desc[] = {
     {"app.max_imu_dt_s", "s", offsetof(app_config, max_imu_dt_s), 0.001f, 1.0f},
     {"app.rate_lpf_hz", "Hz", offsetof(app_config, rate_lpf_hz), 0.0f, 100.0f},
     {"app.vel_lpf_hz", "Hz", offsetof(app_config, vel_lpf_hz), 0.0f, 100.0f},
+    {"app.brake_s", "s", offsetof(app_config, brake_s), 0.0f, 30.0f}, /* appended: CAN index */
 };
 static const param_table k_app_table = {k_app_desc, sizeof k_app_desc / sizeof k_app_desc[0]};
 
@@ -56,6 +57,8 @@ void app_params_default(app_params *p)
      * it removes most of the gyro's white noise from the derivative terms (docs/sil.md). */
     p->app.rate_lpf_hz = 5.0f;
     p->app.vel_lpf_hz = 0.0f;
+    /* BRAKE_S_DEFAULT_WHY */
+    p->app.brake_s = 3.0f;
     ins_config_default(&p->ins);
     traj_config_default(&p->traj);
     ctrl_config_default(&p->ctrl);
@@ -263,11 +266,21 @@ void app_stop(app_t *a)
     a->horiz_off = false;
 }
 
-void app_set_horizontal_off(app_t *a, bool off)
+void app_set_horizontal_off(app_t *a, bool off, float t_s)
 {
-    if (a != NULL) {
-        a->horiz_off = off;
+    if (a == NULL) {
+        return;
     }
+    if (off && !a->horiz_off) {
+        a->t_horiz_off = t_s;
+    }
+    a->horiz_off = off;
+}
+
+bool app_horizontal_zeroed(const app_t *a, float t_s)
+{
+    /* !(<) so that a non-finite time zeroes the forces: the safe side */
+    return a != NULL && a->horiz_off && !(t_s - a->t_horiz_off < a->p.app.brake_s);
 }
 
 int app_set_controller(app_t *a, ctrl_kind kind)
@@ -448,7 +461,7 @@ void app_control(app_t *a, float t_s, const float eta[6], const float nu_in[6], 
         const float *nu = a->nu_filt;
         traj_eval(&a->traj, t_s, &out->ref);
         (void)ctrl_step(&a->ctrl, &out->ref, eta, nu, t_s, a->cycle_dt, &out->ctrl);
-        if (a->horiz_off) {
+        if (app_horizontal_zeroed(a, t_s)) {
             out->ctrl.tau[0] = 0.0f; /* X, Y: no horizontal thrust without a position fix */
             out->ctrl.tau[1] = 0.0f;
         }

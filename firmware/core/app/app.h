@@ -48,6 +48,10 @@ typedef struct {
                                  controller sees (gyro noise would otherwise go straight into
                                  the yaw derivative term); 0 = off, Hz */
     float vel_lpf_hz;       /**< app.vel_lpf_hz: same on the body velocities; 0 = off, Hz */
+    float brake_s;          /**< app.brake_s: degraded hold (app_set_horizontal_off): the
+                                 horizontal position is still held on the estimate this long
+                                 (braking on the dead-reckoned velocity) before the surge and
+                                 sway forces go to 0; 0 = at once, s */
 } app_config;
 
 /** Every tunable of the firmware, each reachable by its stable name. */
@@ -124,7 +128,8 @@ typedef struct {
     float nu_filt[6]; /* controller's low-passed nu (app.rate_lpf_hz, app.vel_lpf_hz) */
     bool nu_filt_init;
     float cycle_dt; /* time since the previous cycle (app_navigate), for app_control */
-    bool horiz_off; /* app_set_horizontal_off(): surge and sway forces zeroed */
+    bool horiz_off;    /* app_set_horizontal_off(): the degraded hold is on */
+    float t_horiz_off; /* when it was set: surge and sway forces zeroed from app.brake_s on */
 } app_t;
 
 /** Defaults of every module (the paper's helix, the documented gains, the image's vehicle and
@@ -172,10 +177,17 @@ int app_start_trajectory(app_t *a, const traj_config *c, float t_s);
  *  Clears app_set_horizontal_off(). */
 void app_stop(app_t *a);
 /** Graceful degradation (the node's DVL_LOST / HEADING_LOST hold, docs/protocol.md): with
- *  off = true the controller's surge and sway forces (tau X, Y) are set to 0 before the
- *  allocation, so the thrusters hold depth and heading only and the vehicle does not chase a
- *  dead-reckoned horizontal position. The controller still runs on all axes. NULL: nothing. */
-void app_set_horizontal_off(app_t *a, bool off);
+ *  off = true at time t_s the controller keeps holding the current reference (the node's HOLD
+ *  at the pose of that moment) on all axes for app.brake_s, so the vehicle is braked to rest
+ *  on the estimate while its dead-reckoned velocity is still good; from t_s + app.brake_s on
+ *  the surge and sway forces (tau X, Y) are set to 0 before the allocation, so the thrusters
+ *  hold depth and heading only and the vehicle does not chase a drifting dead-reckoned
+ *  horizontal position. The controller still runs on all axes. A second call with off = true
+ *  keeps the first t_s; off = false clears it. NULL: nothing. */
+void app_set_horizontal_off(app_t *a, bool off, float t_s);
+/** True while app_set_horizontal_off() zeroes the surge and sway forces at time t_s (set and
+ *  app.brake_s elapsed). NULL: false. */
+bool app_horizontal_zeroed(const app_t *a, float t_s);
 /** Replaces the parameters of an app that is not tracking (the board's parameter service).
  *  When the ins.* and app.* sections are unchanged and the app is not in APP_MODE_FAULT, the
  *  trajectory, controller, allocation and voltage map are re-initialised and the INS keeps its

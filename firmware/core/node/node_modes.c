@@ -159,7 +159,7 @@ void node_degrade(node_t *n, node_cause c)
         node_enter_failsafe(n, ROV_CAN_CAUSE_INTERNAL);
         return;
     }
-    app_set_horizontal_off(&n->app, true);
+    app_set_horizontal_off(&n->app, true, n->t_now);
     n->degraded = c;
     n->cause = c;
     node_sat_inc(&n->diag.degradations);

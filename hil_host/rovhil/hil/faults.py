@@ -7,6 +7,13 @@ injection with ``InsOk = 0`` (the INS isolated or timed out a sensor), ``Mode = 
 heartbeat comes every 100 ms, so ``detect_latency_s`` includes up to 0.1 s of reporting delay.
 A detection belongs to the latest injection before it: an injection that nothing noticed stays
 undetected when the next one fires.
+
+Position errors are truth against the reference the board commands, ``x_d = x_hat - ErrX``
+(CtrlTrackErr): after a degraded HOLD that is the held pose, not the trajectory the host
+configured. Once the board is in FAILSAFE it commands nothing (0 V, CtrlTrackErr 0, so ``x_d``
+is only the estimate): ``max_err_pos_commanded`` (metrics.json, whole run) therefore takes the
+rows whose ``board_mode`` (BoardHeartbeat, 10 Hz) is TRACKING or HOLD, and each fault entry says
+when the log first shows FAILSAFE and the largest voltage commanded from then on.
 """
 
 from __future__ import annotations
@@ -18,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from rovhil.analysis import tracking_error
-from rovhil.hil.board import CAUSES, MODE_FAILSAFE, Heartbeat
+from rovhil.hil.board import CAUSES, MODE_FAILSAFE, MODE_HOLD, MODE_TRACKING, MODES, Heartbeat
 
 
 @dataclass
@@ -29,6 +36,31 @@ class FaultRecord:
     detect_t: float | None = None
     cause: str | None = None
     closed: bool = False  # a later injection fired: no detection is this one's any more
+
+
+def err_pos(cols: dict[str, Any]) -> np.ndarray:
+    """3-D position error per log row, truth against the board's reference, m."""
+    return np.sqrt(sum(tracking_error(cols, a) ** 2 for a in ("x", "y", "z")))
+
+
+def _max(v: np.ndarray) -> float:
+    return float(np.nanmax(v)) if v.size and np.any(np.isfinite(v)) else math.nan
+
+
+def max_err_pos_commanded(cols: dict[str, Any]) -> float:
+    """The largest position error over the rows where the board commands a reference
+    (``board_mode`` TRACKING or HOLD); NaN when there are none."""
+    mode = np.asarray(cols.get("board_mode", []), dtype=float)
+    if not mode.size:
+        return math.nan
+    return _max(err_pos(cols)[(mode == MODE_TRACKING) | (mode == MODE_HOLD)])
+
+
+def _volts(cols: dict[str, Any]) -> np.ndarray:
+    """|voltage| of every thruster column, rows x thrusters."""
+    vs = [np.abs(np.asarray(v, dtype=float)) for c, v in sorted(cols.items())
+          if c.startswith("volt_")]
+    return np.stack(vs, axis=1) if vs else np.zeros((0, 0))
 
 
 class FaultTracker:
@@ -55,13 +87,14 @@ class FaultTracker:
     def entries(self, cols: dict[str, Any]) -> list[dict[str, Any]]:
         out = []
         t = np.asarray(cols.get("t", []), dtype=float)
-        err2 = None
-        if t.size:
-            err2 = sum(tracking_error(cols, a) ** 2 for a in ("x", "y", "z"))
+        err = err_pos(cols) if t.size else np.zeros(0)
+        mode = np.asarray(cols.get("board_mode", np.full(t.size, math.nan)), dtype=float)
+        volts = _volts(cols)
         for r in self.records:
-            after = t >= r.inject_t - 1e-9 if t.size else np.zeros(0, dtype=bool)
-            max_err = (float(np.sqrt(np.nanmax(err2[after])))
-                       if err2 is not None and np.any(after) else math.nan)
+            after = t >= r.inject_t - 1e-9
+            fs = np.flatnonzero(after & (mode == MODE_FAILSAFE))
+            fs_t = float(t[fs[0]]) if fs.size else None
+            v_after = volts[fs[0]:] if fs.size and volts.size else np.zeros(0)
             out.append({
                 "spec": r.spec,
                 "inject_t": r.inject_t,
@@ -69,6 +102,11 @@ class FaultTracker:
                 "detect_latency_s": None if r.detect_t is None else r.detect_t - r.inject_t,
                 "cause": r.cause if r.cause is not None else
                 ("InsOk=0" if r.detect_t is not None else None),
-                "max_err_pos_after_fault": max_err,
+                "max_err_pos_after_fault": _max(err[after]),
+                # FAILSAFE as the log shows it (heartbeat), and what was commanded after it
+                "failsafe_t": fs_t,
+                "max_abs_volt_after_failsafe": _max(v_after.ravel()) if fs.size else None,
+                "board_mode_end": (str(MODES.get(int(mode[-1]), int(mode[-1])))
+                                   if mode.size and np.isfinite(mode[-1]) else None),
             })
         return out

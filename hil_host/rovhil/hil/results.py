@@ -12,6 +12,7 @@ import numpy as np
 
 from rovhil.analysis import compute_metrics
 from rovhil.hil.board import MODES
+from rovhil.hil.faults import max_err_pos_commanded
 
 
 class Results:
@@ -152,6 +153,7 @@ class Results:
         m["error"] = None if error is None else f"{type(error).__name__}: {error}"
         m.update(self.hb_stop_metrics)
         m["faults"] = self.fault_track.entries(cols)
+        m["max_err_pos_commanded"] = max_err_pos_commanded(cols) if self.log.rows else None
         m["notes"] = ("HIL log: tau_*, s_*, sat_flags are NaN (not on the bus); x_hat/x_d/sr "
                       "interpolated from 50 Hz telemetry; ins_health = BoardHeartbeat.InsOk")
         m.update(self.cfg.extra_metrics)

@@ -417,6 +417,80 @@ static void test_app_vehicle_gains_are_defaults_of_that_vehicle_only(void **stat
     assert_true(fabsf(kd - kd0) < 1e-6f); /* back to the compiled default */
 }
 
+/* The degraded hold's horizontal cut (app_set_horizontal_off): for app.brake_s after the call
+ * the app is bit for bit an app without it (the controller brakes and holds on all axes); from
+ * then on surge and sway are 0 while heave and yaw are still driven; a second call keeps the
+ * first time; off = false and app_stop() clear it; app.brake_s = 0 cuts at once. The vehicle is
+ * put 0.5 m off in x and y, moving at 0.3 m/s, with 0.2 m of depth and 0.2 rad of yaw error. */
+static void test_app_horizontal_off_brakes_for_brake_s_then_zeroes_surge_and_sway(void **state)
+{
+    (void)state;
+    static app_t a, b;
+    init_app(&a, CTRL_HSMC);
+    init_app(&b, CTRL_HSMC);
+    app_params p = a.p;
+    assert_int_equal(app_param_set(&p, "app.brake_s", 0.5f), PARAM_OK);
+    assert_int_equal(app_set_params(&a, &p), 0);
+    assert_int_equal(app_set_params(&b, &p), 0);
+    app_output oa, ob;
+    float t = 0.0f;
+    for (int k = 0; k < 260; ++k, t += 0.005f) {
+        push_static(&a, t);
+        push_static(&b, t);
+        run_cycle(&a, t, &oa);
+        run_cycle(&b, t, &ob);
+    }
+    assert_int_equal(oa.mode, APP_MODE_TRACKING);
+    const float t_off = t;
+    app_set_horizontal_off(&a, true, t_off);
+    int braking = 0, cut = 0;
+    for (int k = 0; k < 200; ++k, t += 0.005f) {
+        if (k == 50) {
+            app_set_horizontal_off(&a, true, t); /* again: the first time stays */
+        }
+        const traj_ref r = oa.ref; /* the previous cycle's (app_navigate clears out) */
+        push_static(&a, t);
+        push_static(&b, t);
+        app_navigate(&a, t, &oa);
+        app_navigate(&b, t, &ob);
+        const float eta[6] = {r.eta[0] + 0.5f, r.eta[1] + 0.5f, r.eta[2] + 0.2f, 0.0f, 0.0f,
+                              r.eta[5] + 0.2f};
+        const float nu[6] = {0.3f, 0.3f, 0.0f, 0.0f, 0.0f, 0.0f};
+        app_control(&a, t, eta, nu, &oa);
+        app_control(&b, t, eta, nu, &ob);
+        if (t - t_off < 0.5f - 1e-4f) {
+            assert_false(app_horizontal_zeroed(&a, t));
+            assert_memory_equal(oa.volts, ob.volts, sizeof oa.volts);
+            assert_memory_equal(oa.tau, ob.tau, sizeof oa.tau);
+            assert_true(fabsf(oa.tau[0]) > 1.0f && fabsf(oa.tau[1]) > 1.0f);
+            ++braking;
+        } else if (t - t_off > 0.5f + 1e-4f) {
+            assert_true(app_horizontal_zeroed(&a, t));
+            assert_float_equal(oa.tau[0], 0.0f, 0.0f);
+            assert_float_equal(oa.tau[1], 0.0f, 0.0f);
+            assert_float_equal(oa.ctrl.tau[0], 0.0f, 0.0f);
+            assert_true(fabsf(oa.tau[2]) > 1.0f && fabsf(oa.tau[5]) > 0.1f);
+            assert_true(fabsf(ob.tau[0]) > 1.0f); /* the other app still pushes */
+            ++cut;
+        }
+        assert_int_equal(oa.mode, APP_MODE_TRACKING);
+    }
+    assert_true(braking >= 99 && cut >= 99);
+    app_set_horizontal_off(&a, false, t);
+    assert_false(app_horizontal_zeroed(&a, t));
+    app_set_horizontal_off(&a, true, t);
+    assert_false(app_horizontal_zeroed(&a, t + 0.4f)); /* re-set after a clear: a new time */
+    assert_true(app_horizontal_zeroed(&a, t + 0.5f));
+    assert_true(app_horizontal_zeroed(&a, NAN)); /* non-finite time: the safe side */
+    app_stop(&a);
+    assert_false(app_horizontal_zeroed(&a, t + 1.0f));
+    assert_false(app_horizontal_zeroed(NULL, t));
+    p.app.brake_s = 0.0f;
+    assert_int_equal(app_set_params(&a, &p), 0);
+    app_set_horizontal_off(&a, true, t);
+    assert_true(app_horizontal_zeroed(&a, t));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -432,6 +506,7 @@ int main(void)
         cmocka_unit_test(test_app_feeds_allocator_saturation_back_to_the_controller),
         cmocka_unit_test(test_app_waits_align_s_beyond_the_alignment_samples),
         cmocka_unit_test(test_app_vehicle_gains_are_defaults_of_that_vehicle_only),
+        cmocka_unit_test(test_app_horizontal_off_brakes_for_brake_s_then_zeroes_surge_and_sway),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -748,7 +748,9 @@ static void test_node_failsafe_depth_lost(void **state)
     assert_int_equal(node_get_cause(&s_node), ROV_CAN_CAUSE_DEPTH_LOST);
 }
 
-/* DVL or heading lost -> the degraded HOLD: still driving (Enable 1), no surge/sway force,
+/* DVL or heading lost -> the degraded HOLD: still driving (Enable 1), the reference frozen at
+ * the pose of the transition (a HOLD: no motion, the trajectory clock stopped), the horizontal
+ * position still held for app.brake_s from the transition (braking), then no surge/sway force;
  * the cause in BoardHeartbeat with Mode HOLD, TRACKING refused; ModeCmd ARMED leaves it
  * without a failsafe. */
 static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
@@ -756,34 +758,68 @@ static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
     (void)state;
     const char *timeouts[2] = {"ins.dvl_timeout_s", "ins.heading_timeout_s"};
     const node_cause causes[2] = {ROV_CAN_CAUSE_DVL_LOST, ROV_CAN_CAUSE_HEADING_LOST};
+    const float brake_s = 0.2f;
     for (unsigned k = 0; k < 2u; ++k) {
         node_setup();
         set_param(timeouts[k], 0.05f);
+        set_param("app.brake_s", brake_s);
         world w = {0.0f, 0u};
         arm_and_hold(&w);
         outputs o;
         bool hb_seen = false;
+        float t_deg = -1.0f;
+        traj_ref held;
+        memset(&held, 0, sizeof held);
+        int braking = 0, zeroed = 0;
         for (int i = 0; i < 100; ++i) {
             if ((w.k % 20u) == 0u) {
                 send_aiding_but(w.t, 1u << k);
             }
+            const float t = w.t;
             step(&w, W_HOST | W_IMU | W_MOTORS, &o);
             assert_int_equal(node_get_mode(&s_node), ROV_CAN_MODE_HOLD);
             assert_int_equal(o.cmd.enable, 1);
+            if (t_deg < 0.0f && node_get_diag(&s_node)->degradations == 1u) {
+                t_deg = t; /* this cycle's degrade started the new hold: its reference */
+                held = s_node.out.ref;
+                continue;
+            }
+            if (t_deg < 0.0f) {
+                assert_false(app_horizontal_zeroed(&s_node.app, t));
+                continue;
+            }
+            const traj_ref *r = &s_node.out.ref;
+            for (int j = 0; j < 6; ++j) { /* frozen: the held pose, at rest */
+                assert_float_equal(r->eta[j], held.eta[j], 1e-6f);
+                assert_float_equal(r->eta_dot[j], 0.0f, 0.0f);
+            }
+            if (t - t_deg < brake_s - 1e-4f) {
+                assert_false(app_horizontal_zeroed(&s_node.app, t));
+                ++braking;
+            } else if (t - t_deg > brake_s + 1e-4f) {
+                assert_true(app_horizontal_zeroed(&s_node.app, t));
+                assert_float_equal(s_node.out.ctrl.tau[0], 0.0f, 0.0f);
+                assert_float_equal(s_node.out.ctrl.tau[1], 0.0f, 0.0f);
+                ++zeroed;
+            }
             if (i > 30 && o.have_hb) {
                 hb_seen = true;
                 assert_int_equal(o.hb.mode, ROV_CAN_MODE_HOLD);
                 assert_int_equal(o.hb.cause, causes[k]);
             }
         }
+        assert_true(t_deg > 0.0f);
+        assert_true(braking >= 35 && zeroed >= 10); /* 40 braking cycles of 5 ms, then off */
         assert_true(hb_seen);
         assert_int_equal(node_get_cause(&s_node), causes[k]);
         assert_int_equal(node_get_diag(&s_node)->degradations, 1);
         assert_true(s_node.app.horiz_off);
-        assert_float_equal(s_node.out.ctrl.tau[0], 0.0f, 0.0f);
-        assert_float_equal(s_node.out.ctrl.tau[1], 0.0f, 0.0f);
         assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_TRACKING_CHOICE, w.t),
                          NODE_EREFUSED);
+        /* HOLD again: a new hold here, without a new braking phase (the dead reckoning is no
+         * younger than it was) */
+        assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_HOLD_CHOICE, w.t), NODE_OK);
+        assert_true(app_horizontal_zeroed(&s_node.app, w.t));
         assert_int_equal(send_mode(ROV_CAN_MODE_CMD_REQUESTED_MODE_ARMED_CHOICE, w.t), NODE_OK);
         for (int i = 0; i < 40; ++i) {
             step(&w, W_HOST | W_IMU | W_MOTORS, &o);
