@@ -182,22 +182,40 @@ def test_dvl_dropout_keeps_tracking_and_a_dvl_bias_degrades(tmp_path: Path) -> N
     assert "HOLD cause=DVL_LOST" in events and "dropout dvl end" in events
 
 
+def _degraded_hold_checks(m: dict, f: dict, log) -> None:
+    """Issue 16's degraded HOLD: the reference frozen where the vehicle was at the transition
+    (x_d, y_d constant to the telemetry's resolution), braked there, and the position error
+    against that reference within 0.5 m over the whole run, with no failsafe."""
+    assert m.get("failsafe_cause") is None and f["board_mode_end"] == "HOLD"
+    held = log.t >= f["detect_t"] + 0.1
+    assert _mode_at(log, f["detect_t"] + 0.1) == 3 and np.all(log["enable"][held] == 1)
+    for a in ("x_d", "y_d", "z_d"):
+        assert np.ptp(log[a][held]) < 0.005, a
+    # no FAILSAFE: every row commands a reference, so both figures are the same
+    assert m["max_err_pos_commanded"] == pytest.approx(m["max_err_pos"])
+    assert m["max_err_pos"] <= 0.5  # without the braking, the vehicle coasts 0.58 m past
+
+
 def test_frozen_dvl_degrades_and_frozen_imu_fails_safe(tmp_path: Path) -> None:
-    m = rov_hil(tmp_path / "fdvl", "--inject", "freeze=dvl@4", "--gains", str(TUNED),
-                duration=7.0)
+    # Issue 16's freeze=dvl@8 and freeze=imu@8, shortened (at 6 s the helix's 0.3 m/s is
+    # reached): the DVL ends in the degraded HOLD, braked (app.brake_s) then without
+    # horizontal thrust; the IMU in FAILSAFE with 0 V.
+    m = rov_hil(tmp_path / "fdvl", "--inject", "freeze=dvl@6", "--gains", str(TUNED),
+                duration=10.0)
     (f,) = m["faults"]
     assert f["cause"] == "DVL_LOST" and f["detect_latency_s"] <= 0.5
-    assert m.get("failsafe_cause") is None
-    log = load_run(tmp_path / "fdvl")
-    assert _mode_at(log, f["detect_t"] + 0.1) == 3 and np.all(log["enable"][log.t > 5.0] == 1)
+    _degraded_hold_checks(m, f, load_run(tmp_path / "fdvl"))
     m = rov_hil(tmp_path / "fimu", "--inject", "freeze=imu@4", "--gains", str(TUNED),
                 duration=6.0)
     (f,) = m["faults"]
     assert m["failsafe_cause"] == "IMU_FAULT" and f["cause"] == "IMU_FAULT"
-    assert f["detect_latency_s"] <= 0.5
+    assert f["detect_latency_s"] <= 0.5 and f["failsafe_t"] - f["inject_t"] <= 0.5
+    assert f["max_abs_volt_after_failsafe"] == 0.0 and f["board_mode_end"] == "FAILSAFE"
     log = load_run(tmp_path / "fimu")
     late = log.t >= f["detect_t"]
     assert np.all(log["volt_1"][late] == 0.0) and np.all(log["enable"][late] == 0)
+    # up to the failsafe the tracking is undisturbed; after it nothing is commanded
+    assert m["max_err_pos_commanded"] <= 0.1
 
 
 def test_frozen_depth_and_heading_detected_within_half_a_second(tmp_path: Path) -> None:
@@ -209,17 +227,16 @@ def test_frozen_depth_and_heading_detected_within_half_a_second(tmp_path: Path) 
                 duration=7.5)
     (f,) = m["faults"]
     assert f["cause"] == "DEPTH_LOST" and f["detect_latency_s"] <= 0.5
-    assert m["failsafe_cause"] == "DEPTH_LOST"
+    assert m["failsafe_cause"] == "DEPTH_LOST" and f["board_mode_end"] == "FAILSAFE"
+    assert f["max_abs_volt_after_failsafe"] == 0.0
     log = load_run(tmp_path / "fdepth")
     late = log.t >= f["detect_t"]
     assert np.all(log["volt_1"][late] == 0.0)
-    m = rov_hil(tmp_path / "fhead", "--inject", "freeze=heading@4", "--gains", str(TUNED),
-                duration=6.0)
+    m = rov_hil(tmp_path / "fhead", "--inject", "freeze=heading@6", "--gains", str(TUNED),
+                duration=10.0)
     (f,) = m["faults"]
     assert f["cause"] == "HEADING_LOST" and f["detect_latency_s"] <= 0.5
-    assert m.get("failsafe_cause") is None
-    log = load_run(tmp_path / "fhead")
-    assert _mode_at(log, f["detect_t"] + 0.1) == 3  # HOLD, degraded
+    _degraded_hold_checks(m, f, load_run(tmp_path / "fhead"))
 
 
 def test_corrupt_crc_all_does_not_trip_the_board(tmp_path: Path) -> None:

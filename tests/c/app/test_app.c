@@ -428,6 +428,7 @@ static void test_app_horizontal_off_brakes_for_brake_s_then_zeroes_surge_and_swa
     static app_t a, b;
     init_app(&a, CTRL_HSMC);
     init_app(&b, CTRL_HSMC);
+    assert_true(a.p.app.brake_s > 0.0f); /* the degraded hold brakes by default */
     app_params p = a.p;
     assert_int_equal(app_param_set(&p, "app.brake_s", 0.5f), PARAM_OK);
     assert_int_equal(app_set_params(&a, &p), 0);
