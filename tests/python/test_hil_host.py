@@ -375,15 +375,16 @@ def test_motor_fail_is_injected_and_the_board_sees_it(tmp_path: Path) -> None:
 
 def test_fault_entries_measure_against_the_commanded_reference() -> None:
     # A synthetic log: TRACKING to 1 s, the degraded HOLD to 2 s (its held reference), then
-    # FAILSAFE, where x_d is only the estimate and 0 V are commanded after one late cycle.
+    # FAILSAFE (Enable 0), where x_d is only the estimate; the heartbeat reports it one row
+    # late; a (wrong) -0.5 V in FAILSAFE is what max_abs_volt_after_failsafe shows.
     t = np.arange(0.0, 3.0, 0.5)
-    mode = np.array([MODE_TRACKING, MODE_TRACKING, MODE_HOLD, MODE_HOLD, MODE_FAILSAFE,
+    mode = np.array([MODE_TRACKING, MODE_TRACKING, MODE_HOLD, MODE_HOLD, MODE_HOLD,
                      MODE_FAILSAFE], dtype=float)
-    cols = {"t": t, "board_mode": mode,
+    cols = {"t": t, "board_mode": mode, "enable": np.array([1.0, 1.0, 1.0, 1.0, 0.0, 0.0]),
             "x": np.array([0.0, 0.1, 0.5, 0.2, 5.0, 9.0]),
             "x_d": np.array([0.0, 0.0, 0.1, 0.1, 0.0, 0.0]),
             "y": np.zeros(6), "y_d": np.full(6, 0.3), "z": np.zeros(6), "z_d": np.zeros(6),
-            "volt_1": np.array([1.0, 2.0, -3.0, 1.0, -0.5, 0.0]),
+            "volt_1": np.array([1.0, 2.0, -3.0, 1.0, 0.0, -0.5]),
             "volt_2": np.array([1.0, 2.0, 3.0, 1.0, 0.0, 0.0])}
     assert max_err_pos_commanded(cols) == pytest.approx(0.5)  # at 1.0 s, in HOLD: hypot(.4, .3)
     ft = FaultTracker()
@@ -392,10 +393,10 @@ def test_fault_entries_measure_against_the_commanded_reference() -> None:
                               sensors_ok=True, host_ok=True, motors_ok=True, params_ok=True,
                               cause=5, e2e_errors=0, dropped_frames=0), 1.95)
     (f,) = ft.entries(cols)
-    assert f["detect_latency_s"] == pytest.approx(1.05) and f["failsafe_t"] == 2.0
+    assert f["detect_latency_s"] == pytest.approx(1.05) and f["failsafe_t"] == 2.5
     assert f["max_err_pos_after_fault"] == pytest.approx(np.hypot(9.0, 0.3))
     assert f["max_abs_volt_after_failsafe"] == 0.5 and f["board_mode_end"] == "FAILSAFE"
-    assert max_err_pos_commanded({"t": t}) != max_err_pos_commanded({"t": t})  # NaN: no modes
+    assert max_err_pos_commanded({"t": t}) != max_err_pos_commanded({"t": t})  # NaN: no Enable
 
 
 def test_stop_request_disarms_and_leaves_a_complete_log(tmp_path: Path) -> None:

@@ -12,8 +12,9 @@ Position errors are truth against the reference the board commands, ``x_d = x_ha
 (CtrlTrackErr): after a degraded HOLD that is the held pose, not the trajectory the host
 configured. Once the board is in FAILSAFE it commands nothing (0 V, CtrlTrackErr 0, so ``x_d``
 is only the estimate): ``max_err_pos_commanded`` (metrics.json, whole run) therefore takes the
-rows whose ``board_mode`` (BoardHeartbeat, 10 Hz) is TRACKING or HOLD, and each fault entry says
-when the log first shows FAILSAFE and the largest voltage commanded from then on.
+rows whose ThrusterCmd has ``Enable = 1``, which the board sets in exactly TRACKING and HOLD,
+cycle by cycle (docs/protocol.md); each fault entry says when the log first shows FAILSAFE
+(``board_mode``, from the 10 Hz BoardHeartbeat) and the largest voltage commanded from then on.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from rovhil.analysis import tracking_error
-from rovhil.hil.board import CAUSES, MODE_FAILSAFE, MODE_HOLD, MODE_TRACKING, MODES, Heartbeat
+from rovhil.hil.board import CAUSES, MODE_FAILSAFE, MODES, Heartbeat
 
 
 @dataclass
@@ -49,11 +50,11 @@ def _max(v: np.ndarray) -> float:
 
 def max_err_pos_commanded(cols: dict[str, Any]) -> float:
     """The largest position error over the rows where the board commands a reference
-    (``board_mode`` TRACKING or HOLD); NaN when there are none."""
-    mode = np.asarray(cols.get("board_mode", []), dtype=float)
-    if not mode.size:
+    (``enable`` 1: TRACKING or HOLD); NaN when there are none."""
+    enable = np.asarray(cols.get("enable", []), dtype=float)
+    if not enable.size:
         return math.nan
-    return _max(err_pos(cols)[(mode == MODE_TRACKING) | (mode == MODE_HOLD)])
+    return _max(err_pos(cols)[enable == 1.0])
 
 
 def _volts(cols: dict[str, Any]) -> np.ndarray:
