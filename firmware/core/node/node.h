@@ -35,9 +35,10 @@
  *                          is DEPTH_LOST, an IMU fault IMU_FAULT, any other INS health bit
  *                          INS_UNHEALTHY.
  *   TRACKING/HOLD -> HOLD  degraded (graceful degradation, docs/protocol.md): the DVL or the
- *                          heading isolated or timed out: hold depth and heading at the
- *                          estimate of that moment with no surge/sway force
- *                          (app_set_horizontal_off), Cause DVL_LOST / HEADING_LOST; latched
+ *                          heading isolated or timed out: hold the pose estimated at that
+ *                          moment, on all axes for app.brake_s (braking), then depth and
+ *                          heading only, with no surge/sway force (app_set_horizontal_off),
+ *                          Cause DVL_LOST / HEADING_LOST; latched
  *                          until DISARM or ModeCmd ARMED; TRACKING and TrajStart refused
  *                          while degraded. A DVL dropout (Valid = 0) shorter than
  *                          ins.dvl_timeout_s is no fault: tracking continues on dead reckoning.
