@@ -57,10 +57,11 @@ void app_params_default(app_params *p)
      * it removes most of the gyro's white noise from the derivative terms (docs/sil.md). */
     p->app.rate_lpf_hz = 5.0f;
     p->app.vel_lpf_hz = 0.0f;
-    /* 2 s: the HSMC brakes the helix's 0.31 m/s to about 0.05 m/s in that time, while the
+    /* 2.5 s: the controllers brake the helix's 0.31 m/s to a few cm/s in that time, while the
      * dead-reckoned velocity, once the DVL is gone, is still within a few cm/s of the truth;
-     * longer holds follow its drift (docs/hil.md, degraded hold: 1.5, 2, 3, 5 s measured). */
-    p->app.brake_s = 2.0f;
+     * longer holds follow its drift. The best worst case of those measured (docs/hil.md,
+     * degraded hold: 0 to 5 s; hsmc on five seeds, sta and pid on one). */
+    p->app.brake_s = 2.5f;
     ins_config_default(&p->ins);
     traj_config_default(&p->traj);
     ctrl_config_default(&p->ctrl);
