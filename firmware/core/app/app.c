@@ -202,12 +202,13 @@ void app_push_imu(app_t *a, const ins_imu_sample *imu, float t_s)
 
 void app_push_dvl(app_t *a, const float v_body_mps[3], bool valid, float t_s)
 {
-    (void)t_s;
     if (!valid) {
         return; /* no bottom lock: nothing to fuse; the INS's time-out notices the gap */
     }
     memcpy(a->dvl, v_body_mps, sizeof a->dvl);
     a->dvl_pending = true;
+    a->t_last_dvl = t_s;
+    a->have_dvl = true;
 }
 
 void app_push_depth(app_t *a, float depth_m, float t_s)
@@ -275,7 +276,11 @@ void app_set_horizontal_off(app_t *a, bool off, float t_s)
         return;
     }
     if (off && !a->horiz_off) {
-        a->t_horiz_off = t_s;
+        /* The dead reckoning's start: now (the DVL isolated, or the heading lost with the DVL
+         * still fused), or the last valid DVL sample of a DVL that timed out: braking on a
+         * velocity dead-reckoned for longer than app.brake_s follows its drift (docs/hil.md,
+         * dropout=dvl@8-16: 1.57 m braked, 0.93 m not). */
+        a->t_horiz_off = a->have_dvl ? fminf(t_s, a->t_last_dvl) : t_s - a->p.app.brake_s;
     }
     a->horiz_off = off;
 }

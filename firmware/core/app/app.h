@@ -49,9 +49,10 @@ typedef struct {
                                  the yaw derivative term); 0 = off, Hz */
     float vel_lpf_hz;       /**< app.vel_lpf_hz: same on the body velocities; 0 = off, Hz */
     float brake_s;          /**< app.brake_s: degraded hold (app_set_horizontal_off): the
-                                 horizontal position is still held on the estimate this long
-                                 (braking on the dead-reckoned velocity) before the surge and
-                                 sway forces go to 0; 0 = at once, s */
+                                 horizontal position is still held on the estimate (braking
+                                 on the dead-reckoned velocity) until the dead reckoning is
+                                 this old, counted from the last valid DVL sample, before the
+                                 surge and sway forces go to 0; 0 = at once, s */
 } app_config;
 
 /** Every tunable of the firmware, each reachable by its stable name. */
@@ -128,8 +129,11 @@ typedef struct {
     float nu_filt[6]; /* controller's low-passed nu (app.rate_lpf_hz, app.vel_lpf_hz) */
     bool nu_filt_init;
     float cycle_dt; /* time since the previous cycle (app_navigate), for app_control */
+    float t_last_dvl; /* arrival of the last valid DVL sample (app_push_dvl) */
+    bool have_dvl;
     bool horiz_off;    /* app_set_horizontal_off(): the degraded hold is on */
-    float t_horiz_off; /* when it was set: surge and sway forces zeroed from app.brake_s on */
+    float t_horiz_off; /* the dead reckoning's start then: surge and sway zeroed app.brake_s
+                          later */
 } app_t;
 
 /** Defaults of every module (the paper's helix, the documented gains, the image's vehicle and
@@ -178,15 +182,17 @@ int app_start_trajectory(app_t *a, const traj_config *c, float t_s);
 void app_stop(app_t *a);
 /** Graceful degradation (the node's DVL_LOST / HEADING_LOST hold, docs/protocol.md): with
  *  off = true at time t_s the controller keeps holding the current reference (the node's HOLD
- *  at the pose of that moment) on all axes for app.brake_s, so the vehicle is braked to rest
- *  on the estimate while its dead-reckoned velocity is still good; from t_s + app.brake_s on
- *  the surge and sway forces (tau X, Y) are set to 0 before the allocation, so the thrusters
- *  hold depth and heading only and the vehicle does not chase a drifting dead-reckoned
- *  horizontal position. The controller still runs on all axes. A second call with off = true
- *  keeps the first t_s; off = false clears it. NULL: nothing. */
+ *  at the pose of that moment) on all axes, so the vehicle is braked to rest on the estimate
+ *  while its dead-reckoned velocity is still good: until app.brake_s after t0 = t_s, or after
+ *  the last valid DVL sample when that is older (a DVL that timed out: its dead reckoning
+ *  started then; no valid sample ever: no braking). From t0 + app.brake_s on the surge and
+ *  sway forces (tau X, Y) are set to 0 before the allocation, so the thrusters hold depth and
+ *  heading only and the vehicle does not chase a drifting dead-reckoned horizontal position.
+ *  The controller still runs on all axes. A second call with off = true keeps the first t0;
+ *  off = false clears it. NULL: nothing. */
 void app_set_horizontal_off(app_t *a, bool off, float t_s);
 /** True while app_set_horizontal_off() zeroes the surge and sway forces at time t_s (set and
- *  app.brake_s elapsed). NULL: false. */
+ *  app.brake_s elapsed since its t0). NULL: false. */
 bool app_horizontal_zeroed(const app_t *a, float t_s);
 /** Replaces the parameters of an app that is not tracking (the board's parameter service).
  *  When the ins.* and app.* sections are unchanged and the app is not in APP_MODE_FAULT, the

@@ -36,8 +36,9 @@
  *                          INS_UNHEALTHY.
  *   TRACKING/HOLD -> HOLD  degraded (graceful degradation, docs/protocol.md): the DVL or the
  *                          heading isolated or timed out: hold the pose estimated at that
- *                          moment, on all axes for app.brake_s (braking), then depth and
- *                          heading only, with no surge/sway force (app_set_horizontal_off),
+ *                          moment, on all axes while the dead reckoning is younger than
+ *                          app.brake_s (braking), then depth and heading only, with no
+ *                          surge/sway force (app_set_horizontal_off),
  *                          Cause DVL_LOST / HEADING_LOST; latched
  *                          until DISARM or ModeCmd ARMED; TRACKING and TrajStart refused
  *                          while degraded. A DVL dropout (Valid = 0) shorter than

@@ -417,11 +417,13 @@ static void test_app_vehicle_gains_are_defaults_of_that_vehicle_only(void **stat
     assert_true(fabsf(kd - kd0) < 1e-6f); /* back to the compiled default */
 }
 
-/* The degraded hold's horizontal cut (app_set_horizontal_off): for app.brake_s after the call
- * the app is bit for bit an app without it (the controller brakes and holds on all axes); from
- * then on surge and sway are 0 while heave and yaw are still driven; a second call keeps the
- * first time; off = false and app_stop() clear it; app.brake_s = 0 cuts at once. The vehicle is
- * put 0.5 m off in x and y, moving at 0.3 m/s, with 0.2 m of depth and 0.2 rad of yaw error. */
+/* The degraded hold's horizontal cut (app_set_horizontal_off): with the DVL fresh, for
+ * app.brake_s after the call the app is bit for bit an app without it (the controller brakes
+ * and holds on all axes); from then on surge and sway are 0 while heave and yaw are still
+ * driven; a second call keeps the first time; off = false and app_stop() clear it; a DVL
+ * silent before the call shortens the braking by its silence; app.brake_s = 0 or no DVL ever
+ * cut at once. The vehicle is put 0.5 m off in x and y, moving at 0.3 m/s, with 0.2 m of
+ * depth and 0.2 rad of yaw error. */
 static void test_app_horizontal_off_brakes_for_brake_s_then_zeroes_surge_and_sway(void **state)
 {
     (void)state;
@@ -481,15 +483,30 @@ static void test_app_horizontal_off_brakes_for_brake_s_then_zeroes_surge_and_swa
     assert_false(app_horizontal_zeroed(&a, t));
     app_set_horizontal_off(&a, true, t);
     assert_false(app_horizontal_zeroed(&a, t + 0.4f)); /* re-set after a clear: a new time */
-    assert_true(app_horizontal_zeroed(&a, t + 0.5f));
+    assert_true(app_horizontal_zeroed(&a, t + 0.51f));
     assert_true(app_horizontal_zeroed(&a, NAN)); /* non-finite time: the safe side */
     app_stop(&a);
     assert_false(app_horizontal_zeroed(&a, t + 1.0f));
     assert_false(app_horizontal_zeroed(NULL, t));
+    /* A DVL that stopped 0.3 s ago (timed out): the dead reckoning began then, 0.2 s of
+     * braking are left; one silent for longer than app.brake_s: none. */
+    const float v0[3] = {0.0f, 0.0f, 0.0f};
+    app_push_dvl(&a, v0, true, t);
+    app_push_dvl(&a, v0, false, t + 0.2f); /* no bottom lock: not a sample */
+    app_set_horizontal_off(&a, false, t);
+    app_set_horizontal_off(&a, true, t + 0.3f);
+    assert_false(app_horizontal_zeroed(&a, t + 0.45f));
+    assert_true(app_horizontal_zeroed(&a, t + 0.51f));
+    app_set_horizontal_off(&a, false, t);
+    app_set_horizontal_off(&a, true, t + 0.6f);
+    assert_true(app_horizontal_zeroed(&a, t + 0.6f));
     p.app.brake_s = 0.0f;
     assert_int_equal(app_set_params(&a, &p), 0);
     app_set_horizontal_off(&a, true, t);
     assert_true(app_horizontal_zeroed(&a, t));
+    init_app(&b, CTRL_HSMC); /* no valid DVL sample ever: nothing to brake on */
+    app_set_horizontal_off(&b, true, 1.0f);
+    assert_true(app_horizontal_zeroed(&b, 1.0f));
 }
 
 int main(void)

@@ -750,7 +750,8 @@ static void test_node_failsafe_depth_lost(void **state)
 
 /* DVL or heading lost -> the degraded HOLD: still driving (Enable 1), the reference frozen at
  * the pose of the transition (a HOLD: no motion, the trajectory clock stopped), the horizontal
- * position still held for app.brake_s from the transition (braking), then no surge/sway force;
+ * position still held (braking) until app.brake_s after the dead reckoning began (the DVL's
+ * last sample when it timed out; the transition when the heading did), then no surge/sway force;
  * the cause in BoardHeartbeat with Mode HOLD, TRACKING refused; ModeCmd ARMED leaves it
  * without a failsafe. */
 static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
@@ -765,15 +766,17 @@ static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
         set_param("app.brake_s", brake_s);
         world w = {0.0f, 0u};
         arm_and_hold(&w);
+        float t_dvl = w.t - DT; /* the last DVL sample (arm_and_hold's last step) */
         outputs o;
         bool hb_seen = false;
-        float t_deg = -1.0f;
+        float t_deg = -1.0f, t0 = -1.0f;
         traj_ref held;
         memset(&held, 0, sizeof held);
         int braking = 0, zeroed = 0;
         for (int i = 0; i < 100; ++i) {
             if ((w.k % 20u) == 0u) {
                 send_aiding_but(w.t, 1u << k);
+                t_dvl = (k == 1u) ? w.t : t_dvl;
             }
             const float t = w.t;
             step(&w, W_HOST | W_IMU | W_MOTORS, &o);
@@ -781,6 +784,7 @@ static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
             assert_int_equal(o.cmd.enable, 1);
             if (t_deg < 0.0f && node_get_diag(&s_node)->degradations == 1u) {
                 t_deg = t; /* this cycle's degrade started the new hold: its reference */
+                t0 = t_dvl; /* DVL at 10 Hz here: its last sample is up to 0.1 s old */
                 held = s_node.out.ref;
                 continue;
             }
@@ -793,10 +797,10 @@ static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
                 assert_float_equal(r->eta[j], held.eta[j], 1e-6f);
                 assert_float_equal(r->eta_dot[j], 0.0f, 0.0f);
             }
-            if (t - t_deg < brake_s - 1e-4f) {
+            if (t - t0 < brake_s - 1e-4f) {
                 assert_false(app_horizontal_zeroed(&s_node.app, t));
                 ++braking;
-            } else if (t - t_deg > brake_s + 1e-4f) {
+            } else if (t - t0 > brake_s + 1e-4f) {
                 assert_true(app_horizontal_zeroed(&s_node.app, t));
                 assert_float_equal(s_node.out.ctrl.tau[0], 0.0f, 0.0f);
                 assert_float_equal(s_node.out.ctrl.tau[1], 0.0f, 0.0f);
@@ -809,7 +813,9 @@ static void test_node_dvl_or_heading_lost_degrades_to_hold(void **state)
             }
         }
         assert_true(t_deg > 0.0f);
-        assert_true(braking >= 35 && zeroed >= 10); /* 40 braking cycles of 5 ms, then off */
+        /* 40 cycles of 5 ms from the last DVL sample: after the DVL's 50 ms time-out 28 are
+         * left, after the heading's the DVL sample was up to 20 cycles before */
+        assert_true(braking >= 20 && zeroed >= 10);
         assert_true(hb_seen);
         assert_int_equal(node_get_cause(&s_node), causes[k]);
         assert_int_equal(node_get_diag(&s_node)->degradations, 1);
