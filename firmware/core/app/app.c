@@ -11,6 +11,7 @@ static const param_desc k_app_desc[] = {
     {"app.max_imu_dt_s", "s", offsetof(app_config, max_imu_dt_s), 0.001f, 1.0f},
     {"app.rate_lpf_hz", "Hz", offsetof(app_config, rate_lpf_hz), 0.0f, 100.0f},
     {"app.vel_lpf_hz", "Hz", offsetof(app_config, vel_lpf_hz), 0.0f, 100.0f},
+    {"app.brake_s", "s", offsetof(app_config, brake_s), 0.0f, 30.0f}, /* appended: CAN index */
 };
 static const param_table k_app_table = {k_app_desc, sizeof k_app_desc / sizeof k_app_desc[0]};
 
@@ -56,6 +57,11 @@ void app_params_default(app_params *p)
      * it removes most of the gyro's white noise from the derivative terms (docs/sil.md). */
     p->app.rate_lpf_hz = 5.0f;
     p->app.vel_lpf_hz = 0.0f;
+    /* 2.5 s: the controllers brake the helix's 0.31 m/s to a few cm/s in that time, while the
+     * dead-reckoned velocity, once the DVL is gone, is still within a few cm/s of the truth;
+     * longer holds follow its drift. The best worst case of those measured (docs/hil.md,
+     * degraded hold: 0 to 5 s; hsmc on five seeds, sta and pid on one). */
+    p->app.brake_s = 2.5f;
     ins_config_default(&p->ins);
     traj_config_default(&p->traj);
     ctrl_config_default(&p->ctrl);
@@ -196,12 +202,13 @@ void app_push_imu(app_t *a, const ins_imu_sample *imu, float t_s)
 
 void app_push_dvl(app_t *a, const float v_body_mps[3], bool valid, float t_s)
 {
-    (void)t_s;
     if (!valid) {
         return; /* no bottom lock: nothing to fuse; the INS's time-out notices the gap */
     }
     memcpy(a->dvl, v_body_mps, sizeof a->dvl);
     a->dvl_pending = true;
+    a->t_last_dvl = t_s;
+    a->have_dvl = true;
 }
 
 void app_push_depth(app_t *a, float depth_m, float t_s)
@@ -263,11 +270,25 @@ void app_stop(app_t *a)
     a->horiz_off = false;
 }
 
-void app_set_horizontal_off(app_t *a, bool off)
+void app_set_horizontal_off(app_t *a, bool off, float t_s)
 {
-    if (a != NULL) {
-        a->horiz_off = off;
+    if (a == NULL) {
+        return;
     }
+    if (off && !a->horiz_off) {
+        /* The dead reckoning's start: now (the DVL isolated, or the heading lost with the DVL
+         * still fused), or the last valid DVL sample of a DVL that timed out: braking on a
+         * velocity dead-reckoned for longer than app.brake_s follows its drift (docs/hil.md,
+         * dropout=dvl@8-16: 1.57 m braked, 0.93 m not). */
+        a->t_horiz_off = a->have_dvl ? fminf(t_s, a->t_last_dvl) : t_s - a->p.app.brake_s;
+    }
+    a->horiz_off = off;
+}
+
+bool app_horizontal_zeroed(const app_t *a, float t_s)
+{
+    /* !(<) so that a non-finite time zeroes the forces: the safe side */
+    return a != NULL && a->horiz_off && !(t_s - a->t_horiz_off < a->p.app.brake_s);
 }
 
 int app_set_controller(app_t *a, ctrl_kind kind)
@@ -448,7 +469,7 @@ void app_control(app_t *a, float t_s, const float eta[6], const float nu_in[6], 
         const float *nu = a->nu_filt;
         traj_eval(&a->traj, t_s, &out->ref);
         (void)ctrl_step(&a->ctrl, &out->ref, eta, nu, t_s, a->cycle_dt, &out->ctrl);
-        if (a->horiz_off) {
+        if (app_horizontal_zeroed(a, t_s)) {
             out->ctrl.tau[0] = 0.0f; /* X, Y: no horizontal thrust without a position fix */
             out->ctrl.tau[1] = 0.0f;
         }
