@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "math/angle.h"
+#include "math/clampf.h"
 #include "math/kin6.h"
 #include "vehicle/vehicle.h"
 
@@ -221,7 +222,7 @@ static bool ctrl_all_finite(const float *v, size_t n)
 
 static float ctrl_sgn(float x) { return (x > 0.0f) ? 1.0f : ((x < 0.0f) ? -1.0f : 0.0f); }
 
-static float ctrl_clampf(float x, float lim) { return fminf(fmaxf(x, -lim), lim); }
+static float ctrl_clampf(float x, float lim) { return clampf(x, -lim, lim); }
 
 /* Earth-frame DOF (eta index i) saturated? Body X/Y both map to earth x and y (yaw mixes them). */
 static bool ctrl_dof_saturated(uint32_t body_mask, int i)
@@ -293,8 +294,11 @@ int ctrl_step(ctrl_t *c, const traj_ref *ref, const float eta_hat[6], const floa
     }
 
     ctrl_zero_output(out);
+    kin6_j jac; /* J(eta_hat) once for J nu_hat here and J^T tau_eta (Eq. 35) below */
+    kin6_prepare(eta_hat, &jac);
     float eta_dot_hat[6];
-    (void)kin6_j_mul(eta_hat, nu_hat, eta_dot_hat); /* clamped near theta = +-90 deg: finite */
+    (void)kin6_j_mul_prepared(&jac, nu_hat, eta_dot_hat); /* clamped near theta = +-90 deg:
+                                                            finite */
 
     const ctrl_config *g = &c->cfg;
     const bool arm = (c->arm_pending != 0);
@@ -369,7 +373,7 @@ int ctrl_step(ctrl_t *c, const traj_ref *ref, const float eta_hat[6], const floa
     }
 
     float tau[6];
-    (void)kin6_jt_mul(eta_hat, tau_eta, tau); /* Eq. 35 */
+    (void)kin6_jt_mul_prepared(&jac, tau_eta, tau); /* Eq. 35 */
     if (!ctrl_all_finite(tau, 6) || !ctrl_all_finite(integ, CTRL_NDOF)) {
         ctrl_reset_state(c);
         return ctrl_fail(c, out, CTRL_ERR_NUMERIC, CTRL_ENUMERIC);

@@ -4,6 +4,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "math/clampf.h"
+
 #define THRMAP_OFF(m) offsetof(thrmap_config, m)
 #define THRMAP_OFF1(m, i) (offsetof(thrmap_config, m) + sizeof(float) * (size_t)(i))
 #define THRMAP_T(n, i)                                                                \
@@ -194,6 +196,6 @@ void thrmap_volts(thrmap_t *m, const float *thrust_n, float *volts_out)
         } else {
             va = -(c->dz_neg_v + c->dzn_trim_v[i] + ve);
         }
-        volts_out[i] = fminf(fmaxf(va, -c->vmax_v), c->vmax_v);
+        volts_out[i] = clampf(va, -c->vmax_v, c->vmax_v);
     }
 }

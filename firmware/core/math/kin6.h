@@ -33,6 +33,19 @@ int kin6_j_mul(const float eta[6], const float nu[6], float eta_dot[6]);
 /** out = J(eta)^T f: maps an earth-frame generalised force (paper Eq. 35) to the body frame.
  *  Returns KIN6_OK or KIN6_CLAMPED. */
 int kin6_jt_mul(const float eta[6], const float f[6], float out[6]);
+/** J(eta)'s trigonometry, evaluated once (kin6_prepare) for several products at the same eta:
+ *  the controller's J nu and J^T f each cost a rotation matrix and T's terms (sines and
+ *  cosines of phi, theta, psi) otherwise. */
+typedef struct {
+    mat3f r;                     /**< R(Theta) */
+    float sphi, cphi;            /**< sin, cos of phi */
+    float ctheta, ttheta;        /**< cos(theta) clamped as above, tan(theta) from it */
+    int status;                  /**< KIN6_OK or KIN6_CLAMPED */
+} kin6_j;
+void kin6_prepare(const float eta[6], kin6_j *j);
+/** kin6_j_mul and kin6_jt_mul with J prepared; the same results, bit for bit. */
+int kin6_j_mul_prepared(const kin6_j *j, const float nu[6], float eta_dot[6]);
+int kin6_jt_mul_prepared(const kin6_j *j, const float f[6], float out[6]);
 /** nu = J(eta)^-1 x (exact for every attitude). */
 void kin6_jinv_mul(const float eta[6], const float x[6], float nu[6]);
 /** The full 6x6 J (row-major), for tests and diagnostics. Returns KIN6_OK or KIN6_CLAMPED. */

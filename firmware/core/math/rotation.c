@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "math/clampf.h"
+
 quatf quat_identity(void)
 {
     quatf q = {1.0f, 0.0f, 0.0f, 0.0f};
@@ -106,9 +108,12 @@ quatf quat_from_rot(const mat3f *r)
 
 mat3f rot_from_euler(euler3f e)
 {
-    const float cf = cosf(e.phi), sf = sinf(e.phi);
-    const float ct = cosf(e.theta), st = sinf(e.theta);
-    const float cp = cosf(e.psi), sp = sinf(e.psi);
+    return rot_from_euler_sc(sinf(e.phi), cosf(e.phi), sinf(e.theta), cosf(e.theta),
+                             sinf(e.psi), cosf(e.psi));
+}
+
+mat3f rot_from_euler_sc(float sf, float cf, float st, float ct, float sp, float cp)
+{
     /* Fossen (2011) Eq. 2.18 */
     mat3f r = {{{cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st},
                 {sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf},
@@ -120,7 +125,7 @@ euler3f euler_from_rot(const mat3f *r)
 {
     const float (*m)[3] = r->m;
     euler3f e;
-    const float s = fminf(fmaxf(-m[2][0], -1.0f), 1.0f);
+    const float s = clampf(-m[2][0], -1.0f, 1.0f);
     e.theta = asinf(s);
     /* cosf(theta)^2 = 1 - m20^2; below ~1e-10 the roll/yaw split is numerically lost. */
     const float c2 = m[2][1] * m[2][1] + m[2][2] * m[2][2];

@@ -40,6 +40,9 @@ mat3f rot_from_quat(quatf q);
 /** Shepperd's method (picks the largest diagonal term): accurate for every attitude. */
 quatf quat_from_rot(const mat3f *r);
 mat3f rot_from_euler(euler3f e);
+/** The same from the angles' sines and cosines (sin, cos of phi, theta, psi): for a caller
+ *  that needs them for more than R (kin6_prepare), so they are evaluated once. */
+mat3f rot_from_euler_sc(float sf, float cf, float st, float ct, float sp, float cp);
 /** At theta = +-pi/2 (gimbal lock) phi and psi are not separable: phi is set to 0 and the
  *  whole rotation about the vertical goes into psi, so rot_from_euler() of the result still
  *  equals r. */

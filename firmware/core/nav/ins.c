@@ -449,38 +449,62 @@ static void ins_make_fblk(const mat3f *r, vec3f fn, float dt, ins_fblk *b)
     b->dt = dt;
 }
 
-static inline float dot3(const float a[3], const float b0, const float b1, const float b2)
-{
-    return a[0] * b0 + a[1] * b1 + a[2] * b2;
-}
-
-/* P <- F P F^T + Q with the block structure of F: M = F P changes only the att/vel/pos rows
- * (3 x 3 block products, 30 multiply-adds per column), M F^T then changes only the att/vel/pos
- * columns of those rows; the bias-bias block is untouched. ~720 multiply-adds instead of the
- * 2 x 3375 of a dense triple product. */
+/* P <- F P F^T + Q with the block structure of F. With T(x) the att/vel/pos part of F x for a
+ * 15-vector x (F's other rows are identity):
+ *   T_att = x_att - R dt x_bg,  T_vel = x_vel - [f_n dt x] x_att - R dt x_ba,
+ *   T_pos = x_pos + dt x_vel  (27 multiply-adds: the skew matrix has 6 non-zeros, not 9),
+ * M = F P has rows 0..8 T(column c of P) = T(row c: P is symmetric) and rows 9..14 those of P,
+ * and P' = M F^T has P'[i][0..8] = T(row i of M). P' is symmetric, so row i needs only the
+ * blocks at or right of its own (att rows: att, vel, pos; vel rows: vel, pos; pos rows: pos):
+ * 15 x 27 + 3 x (27 + 18 + 3) = 549 multiply-adds, the 3 x 3 blocks' entries kept in
+ * registers (loaded once). Bit for bit the products and sums of the dense 3 x 3 block form
+ * (the skew's zero products dropped: x + 0 = x). The bias-bias block is untouched. */
 static void ins_cov_predict(ins_t *s, const ins_fblk *b)
 {
     float (*P)[NX] = s->P;
     float (*M)[NX] = s->fp_scratch; /* rows 0..8 of F P; rows 9..14 equal those of P */
+    const float r00 = b->rd[0][0], r01 = b->rd[0][1], r02 = b->rd[0][2];
+    const float r10 = b->rd[1][0], r11 = b->rd[1][1], r12 = b->rd[1][2];
+    const float r20 = b->rd[2][0], r21 = b->rd[2][1], r22 = b->rd[2][2];
+    /* [f_n dt x] = [[0, -sz, sy], [sz, 0, -sx], [-sy, sx, 0]] (m3_skew) */
+    const float sx = b->sd[2][1], sy = b->sd[0][2], sz = b->sd[1][0];
+    const float dt = b->dt;
     for (int c = 0; c < NX; ++c) {
-        const float g0 = P[IG][c], g1 = P[IG + 1][c], g2 = P[IG + 2][c];
-        const float a0 = P[IB][c], a1 = P[IB + 1][c], a2 = P[IB + 2][c];
-        const float t0 = P[IA][c], t1 = P[IA + 1][c], t2 = P[IA + 2][c];
-        for (int r = 0; r < 3; ++r) {
-            M[IA + r][c] = P[IA + r][c] - dot3(b->rd[r], g0, g1, g2);
-            M[IV + r][c] = P[IV + r][c] - dot3(b->sd[r], t0, t1, t2) - dot3(b->rd[r], a0, a1, a2);
-            M[IP + r][c] = P[IP + r][c] + b->dt * P[IV + r][c];
-        }
+        const float *x = P[c];
+        const float t0 = x[IA], t1 = x[IA + 1], t2 = x[IA + 2];
+        const float v0 = x[IV], v1 = x[IV + 1], v2 = x[IV + 2];
+        const float g0 = x[IG], g1 = x[IG + 1], g2 = x[IG + 2];
+        const float a0 = x[IB], a1 = x[IB + 1], a2 = x[IB + 2];
+        M[IA][c] = t0 - (r00 * g0 + r01 * g1 + r02 * g2);
+        M[IA + 1][c] = t1 - (r10 * g0 + r11 * g1 + r12 * g2);
+        M[IA + 2][c] = t2 - (r20 * g0 + r21 * g1 + r22 * g2);
+        M[IV][c] = v0 - (sy * t2 - sz * t1) - (r00 * a0 + r01 * a1 + r02 * a2);
+        M[IV + 1][c] = v1 - (sz * t0 - sx * t2) - (r10 * a0 + r11 * a1 + r12 * a2);
+        M[IV + 2][c] = v2 - (sx * t1 - sy * t0) - (r20 * a0 + r21 * a1 + r22 * a2);
+        M[IP][c] = x[IP] + dt * v0;
+        M[IP + 1][c] = x[IP + 1] + dt * v1;
+        M[IP + 2][c] = x[IP + 2] + dt * v2;
     }
     for (int i = 0; i < 9; ++i) {
         const float *m = M[i];
         float row[9];
-        for (int r = 0; r < 3; ++r) {
-            row[IA + r] = m[IA + r] - dot3(b->rd[r], m[IG], m[IG + 1], m[IG + 2]);
-            row[IV + r] = m[IV + r] - dot3(b->sd[r], m[IA], m[IA + 1], m[IA + 2]) -
-                          dot3(b->rd[r], m[IB], m[IB + 1], m[IB + 2]);
-            row[IP + r] = m[IP + r] + b->dt * m[IV + r];
+        const float t0 = m[IA], t1 = m[IA + 1], t2 = m[IA + 2];
+        const float v0 = m[IV], v1 = m[IV + 1], v2 = m[IV + 2];
+        if (i < IV) {
+            const float g0 = m[IG], g1 = m[IG + 1], g2 = m[IG + 2];
+            row[IA] = t0 - (r00 * g0 + r01 * g1 + r02 * g2);
+            row[IA + 1] = t1 - (r10 * g0 + r11 * g1 + r12 * g2);
+            row[IA + 2] = t2 - (r20 * g0 + r21 * g1 + r22 * g2);
         }
+        if (i < IP) {
+            const float a0 = m[IB], a1 = m[IB + 1], a2 = m[IB + 2];
+            row[IV] = v0 - (sy * t2 - sz * t1) - (r00 * a0 + r01 * a1 + r02 * a2);
+            row[IV + 1] = v1 - (sz * t0 - sx * t2) - (r10 * a0 + r11 * a1 + r12 * a2);
+            row[IV + 2] = v2 - (sx * t1 - sy * t0) - (r20 * a0 + r21 * a1 + r22 * a2);
+        }
+        row[IP] = m[IP] + dt * v0;
+        row[IP + 1] = m[IP + 1] + dt * v1;
+        row[IP + 2] = m[IP + 2] + dt * v2;
         /* Upper triangle of rows 0..8, mirrored. */
         for (int j = i; j < 9; ++j) {
             P[i][j] = row[j];

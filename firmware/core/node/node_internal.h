@@ -14,6 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "math/clampf.h"
 #include "node/node.h"
 
 static inline void node_sat_inc(uint32_t *c)
@@ -29,7 +30,7 @@ static inline float node_sat(float v, float lo, float hi)
     if (!isfinite(v)) {
         return 0.0f;
     }
-    return fminf(fmaxf(v, lo), hi);
+    return clampf(v, lo, hi);
 }
 
 static inline bool node_all_finite(const float *v, size_t k)

@@ -32,11 +32,23 @@ const can_codec_msg_info *can_codec_at(size_t i)
     return (i < CAN_CODEC_N) ? &can_codec_table[i] : NULL;
 }
 
+/* Binary search: every frame on the bus is looked up (ten a control cycle for Kaxan), and a
+ * linear scan of the 39 rows cost ~90 instructions a frame on the Cortex-M4. The table is
+ * sorted by identifier: tools/gen_can_meta.py writes ROV_CAN_MESSAGES in that order and
+ * tests/c/proto/test_can_codec.c checks it (and finds every row, and no identifier between). */
 const can_codec_msg_info *can_codec_lookup(uint32_t frame_id)
 {
-    for (size_t i = 0; i < CAN_CODEC_N; i++) {
-        if (can_codec_table[i].frame_id == frame_id) {
-            return &can_codec_table[i];
+    size_t lo = 0u, hi = CAN_CODEC_N; /* the row, if any, is in [lo, hi) */
+    while (lo < hi) {
+        const size_t mid = lo + (hi - lo) / 2u;
+        const uint32_t id = can_codec_table[mid].frame_id;
+        if (id == frame_id) {
+            return &can_codec_table[mid];
+        }
+        if (id < frame_id) {
+            lo = mid + 1u;
+        } else {
+            hi = mid;
         }
     }
     return NULL;

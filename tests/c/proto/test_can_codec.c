@@ -124,6 +124,30 @@ static void test_codec_table_lists_every_message_with_its_dlc(void **state)
     assert_false(can_codec_lookup(ROV_CAN_BOARD_HEARTBEAT_FRAME_ID)->e2e);
 }
 
+/* can_codec_lookup is a binary search: the table must be sorted by identifier (strictly: no
+ * duplicate), and every 11-bit identifier must give what a linear scan of the table gives
+ * (its row, or NULL for the 2,009 identifiers between and around the rows). */
+static void test_codec_lookup_is_a_scan_of_the_sorted_table(void **state)
+{
+    (void)state;
+    for (size_t i = 1; i < can_codec_count(); i++) {
+        assert_true(can_codec_at(i - 1u)->frame_id < can_codec_at(i)->frame_id);
+    }
+    size_t found = 0;
+    for (uint32_t id = 0; id <= 0x7FFu; id++) {
+        const can_codec_msg_info *scan = NULL;
+        for (size_t i = 0; i < can_codec_count(); i++) {
+            if (can_codec_at(i)->frame_id == id) {
+                scan = can_codec_at(i);
+            }
+        }
+        assert_ptr_equal(can_codec_lookup(id), scan);
+        found += (scan != NULL) ? 1u : 0u;
+    }
+    assert_int_equal(found, can_codec_count());
+    assert_null(can_codec_lookup(0xFFFFFFFFu));
+}
+
 /* A frame protected by rovhil.protocol is accepted by e2e_check, in sequence. */
 static void test_e2e_python_protected_frames_accepted_by_c(void **state)
 {
@@ -175,6 +199,7 @@ int main(void)
         cmocka_unit_test(test_codec_decode_matches_python),
         cmocka_unit_test(test_codec_unpack_and_pack_refuse_short_buffers),
         cmocka_unit_test(test_codec_table_lists_every_message_with_its_dlc),
+        cmocka_unit_test(test_codec_lookup_is_a_scan_of_the_sorted_table),
         cmocka_unit_test(test_e2e_python_protected_frames_accepted_by_c),
         cmocka_unit_test(test_e2e_c_protect_matches_python),
     };
