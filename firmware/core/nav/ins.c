@@ -405,21 +405,24 @@ static void ins_cov_condition(ins_t *s)
         const float vmin = lo[b], vmax = hi[b];
         for (int i = 3 * b; i < 3 * b + 3; ++i) {
             const float pii = s->P[i][i];
+            /* Within the bounds: two compares, the usual case (run twice a cycle); NaN fails
+             * both, so the finite test is needed only outside them. */
+            if (pii >= vmin && pii <= vmax) {
+                continue;
+            }
             if (!ins_finite(pii)) {
                 s->health |= INS_HEALTH_NUMERIC;
                 return;
             }
             if (pii < vmin) {
                 s->P[i][i] = vmin;
-            } else if (pii > vmax) {
+            } else {
                 const float k = sqrtf(vmax / pii);
                 for (int j = 0; j < NX; ++j) {
                     s->P[i][j] *= k;
                     s->P[j][i] *= k;
                 }
                 s->P[i][i] = vmax;
-            } else {
-                /* within bounds */
             }
         }
     }
@@ -1059,8 +1062,8 @@ void ins_get_output(const ins_t *s, ins_output *out)
     if (s == NULL || out == NULL) {
         return;
     }
-    const euler3f e = euler_from_quat(s->q);
     const mat3f r = rot_from_quat(s->q);
+    const euler3f e = euler_from_rot(&r); /* = euler_from_quat(q), R formed once */
     const vec3f vb = m3_mul_tv(&r, v3(s->v[0], s->v[1], s->v[2]));
     out->eta[0] = s->p[0];
     out->eta[1] = s->p[1];

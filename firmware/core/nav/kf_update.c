@@ -133,6 +133,16 @@ static void kfu_sub_scaled(float *restrict y, const float *restrict x, float a)
     }
 }
 
+/* y = (y - a x) - b z: two of the row's corrections in one pass over y (the same operations,
+ * in the same order, as two kfu_sub_scaled; y is loaded and stored once, not twice). */
+static void kfu_sub_scaled2(float *restrict y, const float *restrict x, float a,
+                            const float *restrict z, float b)
+{
+    for (int j = 0; j < NX; ++j) {
+        y[j] = (y[j] - a * x[j]) - b * z[j];
+    }
+}
+
 static void kfu_stats_clear(kfu_stats *st)
 {
     for (int i = 0; i < KFU_MAX_ROWS; ++i) {
@@ -168,15 +178,24 @@ static int kfu_block_rows(const float P[NX][NX], kfu_block *b, float w[][NX], fl
         float var = kfu_dot_row(h, vk) + b->r; /* h P h^T + r, before this cycle's rows */
         float innov = b->y[i];                 /* against the earlier sensors' update */
         float ek = innov;
+        float lk[KFU_MAX_STACK]; /* L's row K: every w[l] (l < K) is final, so first all of
+                                    them, then the corrections of v_K two at a time */
         for (int l = 0; l < K; ++l) {
             const float a = kfu_dot_row(h, w[l]);
             const float lkl = a / d[l];
-            kfu_sub_scaled(vk, w[l], lkl);
+            lk[l] = lkl;
             ek -= lkl * e[l];
             if (l < n) {
                 innov -= lkl * e[l];
                 var -= lkl * a;
             }
+        }
+        int l = 0;
+        for (; l + 1 < K; l += 2) {
+            kfu_sub_scaled2(vk, w[l], lk[l], w[l + 1], lk[l + 1]);
+        }
+        if (l < K) {
+            kfu_sub_scaled(vk, w[l], lk[l]);
         }
         const float dk = kfu_dot_row(h, vk) + b->r;
         st->innov[i] = innov;

@@ -185,18 +185,28 @@ static int on_motor(node_t *n, int i, const uint8_t *d, uint8_t dlc, float t_s)
 static int rx_check(node_t *n, uint32_t id, const uint8_t *data, uint8_t dlc, int *k_out)
 {
     node_sat_inc(&n->diag.rx_frames);
-    const can_codec_msg_info *m = can_codec_lookup(id);
-    if (m == NULL) {
-        node_sat_inc(&n->diag.rx_unknown_id);
-        node_sat_inc(&n->diag.rx_dropped);
-        return NODE_EUNKNOWN;
+    /* A frame the node receives has its receiver (rx_index), which holds the DBC's DLC
+     * (node_rx_setup: e2e_rx_init with the codec row's dlc), so only the other identifiers
+     * need the codec table: the same verdicts and counters, without a table search for each
+     * of the cycle's frames. */
+    const int k = rx_index(id);
+    uint8_t want_dlc;
+    if (k >= 0) {
+        want_dlc = n->rx[k].dlc;
+    } else {
+        const can_codec_msg_info *m = can_codec_lookup(id);
+        if (m == NULL) {
+            node_sat_inc(&n->diag.rx_unknown_id);
+            node_sat_inc(&n->diag.rx_dropped);
+            return NODE_EUNKNOWN;
+        }
+        want_dlc = m->dlc;
     }
-    if (dlc != m->dlc) {
+    if (dlc != want_dlc) {
         node_sat_inc(&n->diag.rx_bad_dlc);
         node_sat_inc(&n->diag.rx_dropped);
         return NODE_EDLC;
     }
-    const int k = rx_index(id);
     if (k < 0) {
         node_sat_inc(&n->diag.rx_ignored);
         return NODE_IGNORED;
