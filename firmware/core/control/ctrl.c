@@ -7,6 +7,7 @@
 
 #include "math/angle.h"
 #include "math/clampf.h"
+#include "math/finite.h"
 #include "math/kin6.h"
 #include "vehicle/vehicle.h"
 
@@ -210,15 +211,7 @@ void ctrl_clear_errors(ctrl_t *c)
     }
 }
 
-static bool ctrl_all_finite(const float *v, size_t n)
-{
-    for (size_t i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return false;
-        }
-    }
-    return true;
-}
+static bool ctrl_all_finite(const float *v, size_t n) { return all_finite(v, n); }
 
 static float ctrl_sgn(float x) { return (x > 0.0f) ? 1.0f : ((x < 0.0f) ? -1.0f : 0.0f); }
 

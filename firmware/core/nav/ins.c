@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "math/angle.h"
+#include "math/finite.h"
 #include "math/matn.h"
 #include "math/vec3.h"
 #include "nav/kf_update.h"
@@ -388,10 +389,12 @@ static void ins_pos_add(ins_t *s, int k, float d)
     s->p[k] = t;
 }
 
+/* Twice a cycle: the sum form of math/finite.h (16 values). */
 static bool ins_state_finite(const ins_t *s)
 {
-    return ins_finite(s->q.w) && ins_finite(s->q.x) && ins_finite(s->q.y) && ins_finite(s->q.z) &&
-           finite3(s->v) && finite3(s->p) && finite3(s->bg) && finite3(s->ba);
+    const float zq = s->q.w * 0.0f + s->q.x * 0.0f + s->q.y * 0.0f + s->q.z * 0.0f;
+    return finite_z_ok(zq + finite_z(s->v, 3) + finite_z(s->p, 3) + finite_z(s->bg, 3) +
+                       finite_z(s->ba, 3));
 }
 
 /* Symmetry is exact by construction (one triangle computed, mirrored). Diagonal: floors by

@@ -61,6 +61,9 @@ static void kfu_ph(const float P[NX][NX], const kfu_row *h, float u[NX])
 
 static float kfu_dot_row(const kfu_row *h, const float u[NX])
 {
+    if (h->n == 3u) { /* the DVL's and heading's rows: unrolled, the loop's order of sums */
+        return (h->val[0] * u[h->idx[0]] + h->val[1] * u[h->idx[1]]) + h->val[2] * u[h->idx[2]];
+    }
     float acc = 0.0f;
     for (unsigned k = 0; k < h->n; ++k) {
         acc += h->val[k] * u[h->idx[k]];
@@ -100,11 +103,14 @@ static void kfu_apply(float P[NX][NX], float (*v)[NX], const float *g, const flo
             const float *xi = x + i;
             const float a0 = gx[0] * xi[0], a1 = gx[1] * xi[R1], a2 = gx[2] * xi[R2];
             dx[i] = cx[0] * xi[0] + cx[1] * xi[R1] + cx[2] * xi[R2];
+            float *row = &P[i][i]; /* as below */
+            float *col = &P[i][i];
             for (int j = i; j < NX; ++j) {
                 const float *xj = x + j;
-                const float p = P[i][j] - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2]);
-                P[i][j] = p;
-                P[j][i] = p;
+                const float p = *row - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2]);
+                *row++ = p;
+                *col = p;
+                col += NX;
             }
         }
         return;
@@ -115,12 +121,17 @@ static void kfu_apply(float P[NX][NX], float (*v)[NX], const float *g, const flo
         const float a3 = gx[3] * xi[R3], a4 = gx[4] * xi[R4];
         dx[i] = cx[0] * xi[0] + cx[1] * xi[R1] + cx[2] * xi[R2] + cx[3] * xi[R3] +
                 cx[4] * xi[R4];
+        /* Row i from the diagonal on, and its mirror down column i (one pointer each: the
+         * mirror's address is one add a step). */
+        float *row = &P[i][i];
+        float *col = &P[i][i];
         for (int j = i; j < NX; ++j) {
             const float *xj = x + j;
-            const float p = P[i][j] - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2] +
-                                       a3 * xj[R3] + a4 * xj[R4]);
-            P[i][j] = p;
-            P[j][i] = p;
+            const float p = *row - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2] +
+                                    a3 * xj[R3] + a4 * xj[R4]);
+            *row++ = p;
+            *col = p;
+            col += NX;
         }
     }
 }
