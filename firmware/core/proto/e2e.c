@@ -56,33 +56,20 @@ uint8_t e2e_crc8_sae_j1850(const uint8_t *data, size_t len)
     return (uint8_t)(crc8_update(E2E_CRC_INIT, data, len) ^ E2E_CRC_XOROUT);
 }
 
-/* The CRC register after the Data ID's two bytes (low byte first): a constant of each
- * sender and receiver, so e2e_tx_init / e2e_rx_init keep it and every frame starts from it. */
-static uint8_t id_register(uint16_t data_id)
+uint8_t e2e_frame_crc(uint16_t data_id, const uint8_t *frame, size_t dlc)
 {
     const uint8_t id[2] = {(uint8_t)(data_id & 0xFFu), (uint8_t)(data_id >> 8)};
-    return crc8_update(E2E_CRC_INIT, id, sizeof id);
-}
-
-/* The frame's CRC from the Data ID's register: the bytes after the CRC byte, then xorout. */
-static uint8_t frame_crc_from(uint8_t crc, const uint8_t *frame, size_t dlc)
-{
+    uint8_t crc = crc8_update(E2E_CRC_INIT, id, sizeof id);
     if ((frame != NULL) && (dlc > 1u)) {
         crc = crc8_update(crc, &frame[1], dlc - 1u);
     }
     return (uint8_t)(crc ^ E2E_CRC_XOROUT);
 }
 
-uint8_t e2e_frame_crc(uint16_t data_id, const uint8_t *frame, size_t dlc)
-{
-    return frame_crc_from(id_register(data_id), frame, dlc);
-}
-
 void e2e_tx_init(e2e_tx *tx, uint16_t data_id)
 {
     if (tx != NULL) {
         tx->data_id = data_id;
-        tx->id_crc = id_register(data_id);
         tx->counter = 0;
     }
 }
@@ -97,7 +84,7 @@ int e2e_protect(e2e_tx *tx, uint8_t *frame, size_t dlc)
     }
     const uint8_t counter = (uint8_t)(tx->counter % E2E_COUNTER_MODULO);
     frame[1] = (uint8_t)((frame[1] & 0xF0u) | counter);
-    frame[0] = frame_crc_from(tx->id_crc, frame, dlc);
+    frame[0] = e2e_frame_crc(tx->data_id, frame, dlc);
     tx->counter = (uint8_t)((counter + 1u) % E2E_COUNTER_MODULO);
     return (int)counter;
 }
@@ -108,7 +95,6 @@ void e2e_rx_init(e2e_rx *rx, uint16_t data_id, uint8_t dlc, uint8_t max_delta)
         return;
     }
     rx->data_id = data_id;
-    rx->id_crc = id_register(data_id);
     rx->dlc = dlc;
     if (max_delta < 1u) {
         max_delta = 1u;
@@ -142,7 +128,7 @@ int e2e_check(e2e_rx *rx, const uint8_t *frame, size_t dlc)
         count(&rx->counters.length_errors, 1u);
         return E2E_ELENGTH;
     }
-    if (frame[0] != frame_crc_from(rx->id_crc, frame, dlc)) {
+    if (frame[0] != e2e_frame_crc(rx->data_id, frame, dlc)) {
         count(&rx->counters.crc_errors, 1u);
         return E2E_ECRC;
     }

@@ -50,7 +50,6 @@
 typedef struct {
     uint16_t data_id;
     uint8_t counter; /**< counter the next protected frame carries, 0..14 */
-    uint8_t id_crc;  /**< CRC register after data_id's two bytes (set by e2e_tx_init) */
 } e2e_tx;
 
 /** Failure and success counts of one receiver; all saturate at UINT32_MAX. */
@@ -71,7 +70,6 @@ typedef struct {
     uint8_t max_delta; /**< largest accepted counter step, 1..14 */
     uint8_t last_counter;
     bool synced;       /**< false until the first frame with a good CRC */
-    uint8_t id_crc;    /**< CRC register after data_id's two bytes (set by e2e_rx_init) */
     e2e_counters counters;
 } e2e_rx;
 
