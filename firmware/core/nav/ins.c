@@ -106,78 +106,84 @@ static const param_table ins_table = {ins_params, sizeof ins_params / sizeof ins
 
 const param_table *ins_param_table(void) { return &ins_table; }
 
+/* The defaults as one constant copied (a table of values in flash is smaller than a store
+ * instruction and a literal per field: the board image's flash is nearly full). */
+static const ins_config k_ins_default = {
+    .aiding = 1.0f,
+    .gravity_mps2 = 9.81f,
+    .gyro_noise = 3.39e-4f,    /* ADIS16448 */
+    .accel_noise = 4e-3f,
+    .gyro_bias_rw = 3.88e-5f,
+    .accel_bias_rw = 6e-3f,
+    .init_sigma_tilt_rad = 0.0175f, /* 1 deg */
+    .init_sigma_yaw_rad = 0.035f,   /* 2 deg */
+    .init_sigma_vel_mps = 0.05f,
+    .init_sigma_pos_m = 0.1f,
+    .init_sigma_bg_rps = 0.0087f,   /* turn-on bias up to 0.5 deg/s: 1 sigma covers it */
+    .init_sigma_ba_mps2 = 0.2f,     /* turn-on bias up to 0.196 m/s^2 */
+    .dvl_sigma_mps = 0.005f,        /* A50: +-1 mm/s long term, a few mm/s per ping */
+    .depth_sigma_m = 0.01f,         /* MS5837: 2 mm resolution; waves, density: margin */
+    .heading_sigma_rad = 0.0175f,   /* 1 deg RMS */
+    .gate_chi2 = 10.83f,            /* chi2(1) 99.9 % */
+    .gate_chi2_dvl = 16.27f,        /* chi2(3) 99.9 % */
+    .dvl_max_mps = 4.0f,            /* A50 rated 2 m/s, margin */
+    .dvl_timeout_s = 5.0f,
+    .depth_timeout_s = 5.0f,
+    .heading_timeout_s = 5.0f,
+    .reject_limit = 25.0f,
+    .dt_max_s = 0.1f,
+    .align_samples = 400.0f,        /* 2 s at 200 Hz */
+    .var_min_att = 1e-10f,
+    .var_min_vel = 1e-8f,
+    .var_min_pos = 1e-8f,
+    .var_min_bg = 1e-14f,
+    .var_min_ba = 1e-10f,
+    .var_max_att = 1.0f,
+    .var_max_vel = 100.0f,
+    .var_max_pos = 1e6f,
+    .var_max_bg = 1e-2f,
+    .var_max_ba = 1.0f,
+    /* Fault detection (docs/nav.md section 10: each figure against the sensor's noise). */
+    .fdi_enable = 1.0f,
+    .fdi_readmit_ratio = 0.05f,     /* DVL: NIS < 0.8, scalars: NIS < 0.54 */
+    .fdi_dvl_freeze_n = 3.0f,       /* 0.3 s at 10 Hz (0.4 s with the 10 Hz heartbeat) */
+    .fdi_dvl_freeze_tol = 3e-4f,    /* noise 3 mm/s per axis; CAN resolution 0.5 mm/s */
+    .fdi_dvl_rate_max = 10.0f,      /* ~1 g; noise differences 0.04 m/s^2 at 10 Hz */
+    .fdi_dvl_fail_n = 5.0f,        /* 0.5 s */
+    .fdi_dvl_readmit_n = 10.0f,     /* 1 s */
+    .fdi_depth_freeze_n = 20.0f,    /* 1 s at 20 Hz: quantisation (2 mm) = noise (2 mm) */
+    .fdi_depth_freeze_tol = 1e-4f,  /* below the 1 mm CAN resolution: exact repeats */
+    .fdi_depth_rate_max = 2.0f,     /* twice the vehicle's heave speed */
+    .fdi_depth_fail_n = 10.0f,     /* 0.5 s */
+    .fdi_depth_readmit_n = 20.0f,   /* 1 s */
+    .fdi_depth_move_n = 4.0f,       /* 5 equal samples (0.2 s) while the INS moved ... */
+    .fdi_depth_move_tol = 0.012f,   /* ... 12 mm = 6 quanta, 4 noise sigmas of a difference */
+    .fdi_depth_min_m = -2.0f,       /* above the surface: a wave, not a vehicle */
+    .fdi_depth_max_m = 300.0f,      /* MS5837-30BA: 30 bar */
+    .fdi_heading_freeze_n = 4.0f,   /* 0.4 s at 10 Hz (0.5 s with the 10 Hz heartbeat) */
+    .fdi_heading_freeze_tol = 1.5e-4f, /* noise 1 deg = 0.017 rad; CAN resolution 1e-4 */
+    .fdi_heading_rate_max = 3.0f,   /* noise differences 0.25 rad/s at 10 Hz */
+    .fdi_heading_fail_n = 5.0f,
+    .fdi_heading_readmit_n = 10.0f,
+    .fdi_imu_freeze_n = 20.0f,      /* 0.1 s at 200 Hz */
+    .fdi_imu_freeze_tol_gyro = 5e-5f,  /* noise 4.8e-3 rad/s; CAN resolution 1e-4 */
+    .fdi_imu_freeze_tol_accel = 5e-4f, /* noise 0.057 m/s^2; CAN resolution 2e-3 */
+    .fdi_imu_rate_max_gyro = 100.0f,   /* noise differences 1.4 rad/s^2 at 200 Hz */
+    .fdi_imu_rate_max_accel = 2000.0f, /* noise differences 16 m/s^3 at 200 Hz */
+    .fdi_imu_gyro_max = 17.45f,     /* ADIS16448: +-1000 deg/s */
+    .fdi_imu_accel_max = 176.0f,    /* ADIS16448: +-18 g */
+    .fdi_imu_fail_n = 10.0f,        /* 0.05 s */
+    .fdi_imu_readmit_n = 200.0f,    /* 1 s */
+    .fdi_imu_timeout_s = 0.2f,      /* 40 samples; above the node's 0.1 s sensor time-out,
+                                       which reports the more specific cause first */
+};
+
 void ins_config_default(ins_config *c)
 {
     if (c == NULL) {
         return;
     }
-    c->aiding = 1.0f;
-    c->gravity_mps2 = 9.81f;
-    c->gyro_noise = 3.39e-4f;    /* ADIS16448 */
-    c->accel_noise = 4e-3f;
-    c->gyro_bias_rw = 3.88e-5f;
-    c->accel_bias_rw = 6e-3f;
-    c->init_sigma_tilt_rad = 0.0175f; /* 1 deg */
-    c->init_sigma_yaw_rad = 0.035f;   /* 2 deg */
-    c->init_sigma_vel_mps = 0.05f;
-    c->init_sigma_pos_m = 0.1f;
-    c->init_sigma_bg_rps = 0.0087f;   /* turn-on bias up to 0.5 deg/s: 1 sigma covers it */
-    c->init_sigma_ba_mps2 = 0.2f;     /* turn-on bias up to 0.196 m/s^2 */
-    c->dvl_sigma_mps = 0.005f;        /* A50: +-1 mm/s long term, a few mm/s per ping */
-    c->depth_sigma_m = 0.01f;         /* MS5837: 2 mm resolution; waves, density: margin */
-    c->heading_sigma_rad = 0.0175f;   /* 1 deg RMS */
-    c->gate_chi2 = 10.83f;            /* chi2(1) 99.9 % */
-    c->gate_chi2_dvl = 16.27f;        /* chi2(3) 99.9 % */
-    c->dvl_max_mps = 4.0f;            /* A50 rated 2 m/s, margin */
-    c->dvl_timeout_s = 5.0f;
-    c->depth_timeout_s = 5.0f;
-    c->heading_timeout_s = 5.0f;
-    c->reject_limit = 25.0f;
-    c->dt_max_s = 0.1f;
-    c->align_samples = 400.0f;        /* 2 s at 200 Hz */
-    c->var_min_att = 1e-10f;
-    c->var_min_vel = 1e-8f;
-    c->var_min_pos = 1e-8f;
-    c->var_min_bg = 1e-14f;
-    c->var_min_ba = 1e-10f;
-    c->var_max_att = 1.0f;
-    c->var_max_vel = 100.0f;
-    c->var_max_pos = 1e6f;
-    c->var_max_bg = 1e-2f;
-    c->var_max_ba = 1.0f;
-    /* Fault detection (docs/nav.md section 10: each figure against the sensor's noise). */
-    c->fdi_enable = 1.0f;
-    c->fdi_readmit_ratio = 0.05f;     /* DVL: NIS < 0.8, scalars: NIS < 0.54 */
-    c->fdi_dvl_freeze_n = 3.0f;       /* 0.3 s at 10 Hz (0.4 s with the 10 Hz heartbeat) */
-    c->fdi_dvl_freeze_tol = 3e-4f;    /* noise 3 mm/s per axis; CAN resolution 0.5 mm/s */
-    c->fdi_dvl_rate_max = 10.0f;      /* ~1 g; noise differences 0.04 m/s^2 at 10 Hz */
-    c->fdi_dvl_fail_n = 5.0f;        /* 0.5 s */
-    c->fdi_dvl_readmit_n = 10.0f;     /* 1 s */
-    c->fdi_depth_freeze_n = 20.0f;    /* 1 s at 20 Hz: quantisation (2 mm) = noise (2 mm) */
-    c->fdi_depth_freeze_tol = 1e-4f;  /* below the 1 mm CAN resolution: exact repeats */
-    c->fdi_depth_rate_max = 2.0f;     /* twice the vehicle's heave speed */
-    c->fdi_depth_fail_n = 10.0f;     /* 0.5 s */
-    c->fdi_depth_readmit_n = 20.0f;   /* 1 s */
-    c->fdi_depth_move_n = 4.0f;       /* 5 equal samples (0.2 s) while the INS moved ... */
-    c->fdi_depth_move_tol = 0.012f;   /* ... 12 mm = 6 quanta, 4 noise sigmas of a difference */
-    c->fdi_depth_min_m = -2.0f;       /* above the surface: a wave, not a vehicle */
-    c->fdi_depth_max_m = 300.0f;      /* MS5837-30BA: 30 bar */
-    c->fdi_heading_freeze_n = 4.0f;   /* 0.4 s at 10 Hz (0.5 s with the 10 Hz heartbeat) */
-    c->fdi_heading_freeze_tol = 1.5e-4f; /* noise 1 deg = 0.017 rad; CAN resolution 1e-4 */
-    c->fdi_heading_rate_max = 3.0f;   /* noise differences 0.25 rad/s at 10 Hz */
-    c->fdi_heading_fail_n = 5.0f;
-    c->fdi_heading_readmit_n = 10.0f;
-    c->fdi_imu_freeze_n = 20.0f;      /* 0.1 s at 200 Hz */
-    c->fdi_imu_freeze_tol_gyro = 5e-5f;  /* noise 4.8e-3 rad/s; CAN resolution 1e-4 */
-    c->fdi_imu_freeze_tol_accel = 5e-4f; /* noise 0.057 m/s^2; CAN resolution 2e-3 */
-    c->fdi_imu_rate_max_gyro = 100.0f;   /* noise differences 1.4 rad/s^2 at 200 Hz */
-    c->fdi_imu_rate_max_accel = 2000.0f; /* noise differences 16 m/s^3 at 200 Hz */
-    c->fdi_imu_gyro_max = 17.45f;     /* ADIS16448: +-1000 deg/s */
-    c->fdi_imu_accel_max = 176.0f;    /* ADIS16448: +-18 g */
-    c->fdi_imu_fail_n = 10.0f;        /* 0.05 s */
-    c->fdi_imu_readmit_n = 200.0f;    /* 1 s */
-    c->fdi_imu_timeout_s = 0.2f;      /* 40 samples; above the node's 0.1 s sensor time-out,
-                                         which reports the more specific cause first */
+    *c = k_ins_default;
 }
 
 /* The detectors' limits from the configuration (counts rounded down). */
