@@ -78,6 +78,8 @@ int alloc_config_from_vehicle(alloc_config *c, const vehicle_desc *v)
     return ALLOC_OK;
 }
 
+static void qp_setup(alloc_t *a);
+
 int alloc_init(alloc_t *a, const alloc_config *c)
 {
     if (a == NULL || c == NULL) {
@@ -166,6 +168,7 @@ int alloc_init(alloc_t *a, const alloc_config *c)
             a->pinv[i][k] = s;
         }
     }
+    qp_setup(a);
     return ALLOC_OK;
 }
 
@@ -187,15 +190,9 @@ void alloc_forward(const alloc_t *a, const float *thrust_n, float tau_out[6])
 
 /* ---- the saturated problem: min 1/2 T^T H T - g^T T, fmin <= T <= fmax (alloc.h step 2) ---- */
 
-/* Row weights p, the Tikhonov factor and g = Bc^T P tau_c into a's scratch. */
+/* g = Bc^T P tau_c into a's scratch (P and H: qp_setup). */
 static void qp_build(alloc_t *a, const float tau[6])
 {
-    float psum = 0.0f;
-    for (uint32_t k = 0; k < a->m; ++k) {
-        a->qp_p[k] = ((PRIO_ROWS >> (unsigned)a->rows[k]) & 1u) ? ALLOC_PRIO_WEIGHT : 1.0f;
-        psum += a->qp_p[k];
-    }
-    a->qp_reg = ALLOC_REG_EPS * psum / (float)a->m;
     for (uint32_t i = 0; i < a->cfg.n_thrusters; ++i) {
         float gi = 0.0f;
         for (uint32_t k = 0; k < a->m; ++k) {
@@ -205,15 +202,28 @@ static void qp_build(alloc_t *a, const float tau[6])
     }
 }
 
-/* H_ij = (Bc^T P Bc)_ij + reg / w_i [i = j]. */
-static float qp_h(const alloc_t *a, uint32_t i, uint32_t j)
+/* The configuration's part of the QP, once (alloc_init): row weights p, the Tikhonov factor
+ * and H_ij = (Bc^T P Bc)_ij + reg / w_i [i = j]. */
+static void qp_setup(alloc_t *a)
 {
-    float s = 0.0f;
+    float psum = 0.0f;
     for (uint32_t k = 0; k < a->m; ++k) {
-        s += a->b[a->rows[k]][i] * a->qp_p[k] * a->b[a->rows[k]][j];
+        a->qp_p[k] = ((PRIO_ROWS >> (unsigned)a->rows[k]) & 1u) ? ALLOC_PRIO_WEIGHT : 1.0f;
+        psum += a->qp_p[k];
     }
-    return s + ((i == j) ? a->qp_reg / a->cfg.weight[i] : 0.0f);
+    a->qp_reg = ALLOC_REG_EPS * psum / (float)a->m;
+    for (uint32_t i = 0; i < a->cfg.n_thrusters; ++i) {
+        for (uint32_t j = 0; j < a->cfg.n_thrusters; ++j) {
+            float s = 0.0f;
+            for (uint32_t k = 0; k < a->m; ++k) {
+                s += a->b[a->rows[k]][i] * a->qp_p[k] * a->b[a->rows[k]][j];
+            }
+            a->qp_hm[i][j] = s + ((i == j) ? a->qp_reg / a->cfg.weight[i] : 0.0f);
+        }
+    }
 }
+
+static float qp_h(const alloc_t *a, uint32_t i, uint32_t j) { return a->qp_hm[i][j]; }
 
 /* Minimiser over the free variables with the others held at t: solves H_FF x_F = g_F - H_FA t_A.
  * Returns false if H_FF is not positive definite (cannot happen with reg > 0). */

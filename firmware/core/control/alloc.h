@@ -76,12 +76,14 @@ typedef struct {
     int rows[6];                         /**< their indices in tau */
     float b[6][ROV_MAX_THRUSTERS];       /**< B (Eq. 9) */
     float pinv[ROV_MAX_THRUSTERS][6];    /**< weighted pseudo-inverse on the allocated rows */
-    /* Scratch of the saturated problem (here, not on the stack: the board's stack budget; H is
-     * not stored, its entries are formed from b when needed: the board's RAM budget). */
+    /* Scratch of the saturated problem (here, not on the stack: the board's stack budget). */
     float qp_f[ROV_MAX_THRUSTERS * ROV_MAX_THRUSTERS];
     float qp_g[ROV_MAX_THRUSTERS];
     float qp_p[6];
     float qp_reg;
+    /* The QP's H, which depends on the configuration only: formed once by alloc_init (forming
+     * its entries from b when needed was ~3.5k of the 8-thruster board cycle's instructions). */
+    float qp_hm[ROV_MAX_THRUSTERS][ROV_MAX_THRUSTERS];
 } alloc_t;
 
 typedef struct {
