@@ -47,6 +47,38 @@ static void test_kin6_products_match_explicit_matrix(void **state)
     }
 }
 
+/* kin6_prepare evaluates the trigonometry once for both products (the controller's use): R
+ * must be rot_from_euler's to the bit, and the prepared products the unprepared ones, also
+ * near gimbal lock (the clamp and its status). */
+static void test_kin6_prepared_products_are_the_unprepared_ones_bit_for_bit(void **state)
+{
+    (void)state;
+    test_rng rng = {23u};
+    for (int n = 0; n < 2000; ++n) {
+        float eta[6], v[6];
+        random_eta(&rng, eta, (n % 4 == 0) ? 90.0f : 80.0f);
+        if (n % 50 == 0) {
+            eta[4] = (n % 100 == 0) ? 0.5f * ROV_PI_F : -0.5f * ROV_PI_F; /* clamped */
+        }
+        for (int i = 0; i < 6; ++i) {
+            v[i] = test_rng_uniform(&rng, -2.0f, 2.0f);
+        }
+        kin6_j j;
+        kin6_prepare(eta, &j);
+        const euler3f e = {eta[3], eta[4], eta[5]};
+        const mat3f r = rot_from_euler(e);
+        assert_memory_equal(&j.r, &r, sizeof r);
+        float a[6], b[6];
+        assert_int_equal(kin6_j_mul_prepared(&j, v, a), kin6_j_mul(eta, v, b));
+        assert_memory_equal(a, b, sizeof a);
+        assert_int_equal(kin6_jt_mul_prepared(&j, v, a), kin6_jt_mul(eta, v, b));
+        assert_memory_equal(a, b, sizeof a);
+        if (n % 50 == 0) {
+            assert_int_equal(j.status, KIN6_CLAMPED);
+        }
+    }
+}
+
 static void test_kin6_jinv_j_is_identity_away_from_gimbal_lock(void **state)
 {
     (void)state;
@@ -112,6 +144,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kin6_products_match_explicit_matrix),
+        cmocka_unit_test(test_kin6_prepared_products_are_the_unprepared_ones_bit_for_bit),
         cmocka_unit_test(test_kin6_jinv_j_is_identity_away_from_gimbal_lock),
         cmocka_unit_test(test_kin6_pure_yaw_rate_gives_psi_dot),
         cmocka_unit_test(test_kin6_near_gimbal_lock_is_clamped_finite_and_flagged),

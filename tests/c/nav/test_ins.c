@@ -209,6 +209,65 @@ static void test_ins_transition_matrix_matches_finite_difference(void **state)
     }
 }
 
+/* ins_predict's block-sparse P <- F P F^T + Q (docs/nav.md, "Block-sparse propagation": one
+ * triangle of the 9 x 9 part, the skew's six non-zeros) against the dense product in double,
+ * with ins_transition_matrix's F, on a P made dense by DVL updates; exactly symmetric after. */
+static void test_ins_predict_covariance_is_f_p_ft_plus_q(void **state)
+{
+    (void)state;
+    ins_config c = default_cfg();
+    ins_t s;
+    assert_int_equal(ins_init(&s, &c), 0);
+    const float eta[6] = {1.0f, -2.0f, 5.0f, 0.2f, -0.3f, 2.0f};
+    const float vel[3] = {0.5f, -0.3f, 0.1f};
+    ins_set_state(&s, eta, vel);
+    test_rng rng = {91u};
+    const ins_imu_sample base = {{0.1f, -0.2f, 0.3f}, {1.0f, 2.0f, -9.0f}};
+    ins_imu_sample imu = base;
+    for (int k = 0; k < 200; ++k) { /* turning and accelerating: correlations between blocks */
+        for (int i = 0; i < 3; ++i) { /* noise within the fault detection's rate and freeze */
+            imu.gyro_rps[i] = base.gyro_rps[i] + test_rng_uniform(&rng, -1e-3f, 1e-3f);
+            imu.accel_mps2[i] = base.accel_mps2[i] + test_rng_uniform(&rng, -1e-2f, 1e-2f);
+        }
+        ins_predict(&s, &imu, 0.005f);
+        if (k % 10 == 0) {
+            ins_output o;
+            ins_get_output(&s, &o);
+            const float z[3] = {o.nu[0] + 0.01f, o.nu[1] - 0.01f, o.nu[2]};
+            (void)ins_update_dvl(&s, z, 0.005f * (float)k);
+        }
+    }
+    const float dt = 0.05f;
+    float p0[INS_NX * INS_NX], p1[INS_NX * INS_NX], ff[INS_NX * INS_NX];
+    ins_get_covariance(&s, p0);
+    ins_transition_matrix(&s, &imu, dt, ff);
+    ins_predict(&s, &imu, dt);
+    ins_get_covariance(&s, p1);
+    /* Q = diag(qc dt) per block (none on position), in float as the filter forms it. */
+    const double q[5] = {(double)(c.gyro_noise * c.gyro_noise * dt),
+                         (double)(c.accel_noise * c.accel_noise * dt), 0.0,
+                         (double)(c.gyro_bias_rw * c.gyro_bias_rw * dt),
+                         (double)(c.accel_bias_rw * c.accel_bias_rw * dt)};
+    int off_diag_nonzero = 0;
+    for (int i = 0; i < INS_NX; ++i) {
+        for (int j = 0; j < INS_NX; ++j) {
+            double want = (i == j) ? q[i / 3] : 0.0;
+            for (int a = 0; a < INS_NX; ++a) {
+                for (int b = 0; b < INS_NX; ++b) {
+                    want += (double)ff[i * INS_NX + a] * (double)p0[a * INS_NX + b] *
+                            (double)ff[j * INS_NX + b];
+                }
+            }
+            const double scale = sqrt((double)p1[i * INS_NX + i] * (double)p1[j * INS_NX + j]);
+            assert_near((double)p1[i * INS_NX + j], want, 1e-5 * scale);
+            assert_true(p1[i * INS_NX + j] <= p1[j * INS_NX + i] &&
+                        p1[i * INS_NX + j] >= p1[j * INS_NX + i]); /* exactly symmetric */
+            off_diag_nonzero += (i / 3 != j / 3 && fabs(want) > 1e-3 * scale) ? 1 : 0;
+        }
+    }
+    assert_true(off_diag_nonzero > 40); /* the blocks F mixes were really correlated */
+}
+
 static void test_ins_measurement_jacobians_match_finite_difference(void **state)
 {
     (void)state;
@@ -798,6 +857,7 @@ int main(void)
         cmocka_unit_test(test_ins_init_rejects_bad_config_and_null),
         cmocka_unit_test(test_ins_strapdown_static_level_is_stationary),
         cmocka_unit_test(test_ins_transition_matrix_matches_finite_difference),
+        cmocka_unit_test(test_ins_predict_covariance_is_f_p_ft_plus_q),
         cmocka_unit_test(test_ins_measurement_jacobians_match_finite_difference),
         cmocka_unit_test(test_ins_align_static_levels_and_takes_heading),
         cmocka_unit_test(test_ins_static_estimates_gyro_biases_and_vertical_accel_bias),
