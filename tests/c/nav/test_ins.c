@@ -152,15 +152,24 @@ static void strap_d(double r0[3][3], const double v0[3], const double p0[3],
     }
 }
 
+/* An INS at a tilted, moving state (the F tests' operating point). */
+static const float k_f_eta[6] = {1.0f, -2.0f, 5.0f, 0.2f, -0.3f, 2.0f};
+static const float k_f_vel[3] = {0.5f, -0.3f, 0.1f};
+
+static void moving_ins(ins_t *s, ins_config *c)
+{
+    *c = default_cfg();
+    assert_int_equal(ins_init(s, c), 0);
+    ins_set_state(s, k_f_eta, k_f_vel);
+}
+
 static void test_ins_transition_matrix_matches_finite_difference(void **state)
 {
     (void)state;
-    ins_config c = default_cfg();
     ins_t s;
-    assert_int_equal(ins_init(&s, &c), 0);
-    const float eta[6] = {1.0f, -2.0f, 5.0f, 0.2f, -0.3f, 2.0f};
-    const float vel[3] = {0.5f, -0.3f, 0.1f};
-    ins_set_state(&s, eta, vel);
+    ins_config c;
+    moving_ins(&s, &c);
+    const float *eta = k_f_eta, *vel = k_f_vel;
     const ins_imu_sample imu = {{0.1f, -0.2f, 0.3f}, {1.0f, 2.0f, -9.0f}};
     const double dt = 0.05; /* large step: F's first-order terms dominate its error */
     float ff[INS_NX * INS_NX];
@@ -215,12 +224,9 @@ static void test_ins_transition_matrix_matches_finite_difference(void **state)
 static void test_ins_predict_covariance_is_f_p_ft_plus_q(void **state)
 {
     (void)state;
-    ins_config c = default_cfg();
     ins_t s;
-    assert_int_equal(ins_init(&s, &c), 0);
-    const float eta[6] = {1.0f, -2.0f, 5.0f, 0.2f, -0.3f, 2.0f};
-    const float vel[3] = {0.5f, -0.3f, 0.1f};
-    ins_set_state(&s, eta, vel);
+    ins_config c;
+    moving_ins(&s, &c);
     test_rng rng = {91u};
     const ins_imu_sample base = {{0.1f, -0.2f, 0.3f}, {1.0f, 2.0f, -9.0f}};
     ins_imu_sample imu = base;
