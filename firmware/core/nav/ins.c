@@ -412,26 +412,30 @@ static void ins_cov_condition(ins_t *s)
     ins_var_bounds(&s->cfg, lo, hi);
     for (int b = 0; b < 5; ++b) {
         const float vmin = lo[b], vmax = hi[b];
-        for (int i = 3 * b; i < 3 * b + 3; ++i) {
+        const int i0 = 3 * b;
+        const float p0 = s->P[i0][i0], p1 = s->P[i0 + 1][i0 + 1], p2 = s->P[i0 + 2][i0 + 2];
+        /* The usual case (this runs twice a cycle): the block's three variances within the
+         * bounds, six compares; NaN fails them, so the finite test is needed only outside. */
+        if (p0 >= vmin && p0 <= vmax && p1 >= vmin && p1 <= vmax && p2 >= vmin && p2 <= vmax) {
+            continue;
+        }
+        for (int i = i0; i < i0 + 3; ++i) {
             const float pii = s->P[i][i];
-            /* Within the bounds: two compares, the usual case (run twice a cycle); NaN fails
-             * both, so the finite test is needed only outside them. */
-            if (pii >= vmin && pii <= vmax) {
-                continue;
-            }
             if (!ins_finite(pii)) {
                 s->health |= INS_HEALTH_NUMERIC;
                 return;
             }
             if (pii < vmin) {
                 s->P[i][i] = vmin;
-            } else {
+            } else if (pii > vmax) {
                 const float k = sqrtf(vmax / pii);
                 for (int j = 0; j < NX; ++j) {
                     s->P[i][j] *= k;
                     s->P[j][i] *= k;
                 }
                 s->P[i][i] = vmax;
+            } else {
+                /* within bounds (a block's other variance was not) */
             }
         }
     }
