@@ -532,6 +532,59 @@ static void check_cov(const ins_t *s, const ins_config *c)
     assert_int_equal(matn_cholesky(l, p, INS_NX), MATN_OK);
 }
 
+/* ins_cov_condition's ceiling in use: coasting (no aiding), the position variances grow with
+ * the velocity's, x and y (tilt errors times g) faster than z, so the position block is met
+ * with some variances above the ceiling and some below. Each step: every variance within its
+ * bounds, P exactly symmetric, no numeric fault. (Not checked: positive definiteness;
+ * matn_cholesky refuses this coasting P in float32 after the cap, with main's conditioning as
+ * with this one.) */
+static void test_ins_cov_ceiling_caps_a_partly_exceeded_block(void **state)
+{
+    (void)state;
+    ins_config c = default_cfg();
+    c.var_max_pos = 0.02f; /* init 0.1 m (0.01 m^2): reached after a few seconds of coasting */
+    ins_t s;
+    assert_int_equal(ins_init(&s, &c), 0);
+    ins_set_state(&s, k_f_eta, k_f_vel);
+    test_rng rng = {5u};
+    const ins_imu_sample base = {{0.01f, -0.02f, 0.03f}, {0.1f, 0.2f, -9.8f}};
+    int capped = 0, mixed = 0;
+    for (int k = 0; k < 4000; ++k) {
+        ins_imu_sample imu = base;
+        for (int i = 0; i < 3; ++i) {
+            imu.gyro_rps[i] += test_rng_uniform(&rng, -1e-3f, 1e-3f);
+            imu.accel_mps2[i] += test_rng_uniform(&rng, -1e-2f, 1e-2f);
+        }
+        ins_predict(&s, &imu, 0.005f);
+        float p[INS_NX * INS_NX];
+        ins_get_covariance(&s, p);
+        for (int i = 0; i < INS_NX; ++i) {
+            for (int j = 0; j < i; ++j) {
+                assert_true(p[i * INS_NX + j] <= p[j * INS_NX + i] &&
+                            p[i * INS_NX + j] >= p[j * INS_NX + i]);
+            }
+        }
+        ins_output o;
+        ins_get_output(&s, &o);
+        const float lo[5] = {c.var_min_att, c.var_min_vel, c.var_min_pos, c.var_min_bg,
+                             c.var_min_ba};
+        const float hi[5] = {c.var_max_att, c.var_max_vel, c.var_max_pos, c.var_max_bg,
+                             c.var_max_ba};
+        for (int i = 0; i < INS_NX; ++i) {
+            assert_true(o.var_diag[i] >= lo[i / 3] && o.var_diag[i] <= hi[i / 3]);
+        }
+        int at_cap = 0;
+        for (int i = INS_IX_POS; i < INS_IX_POS + 3; ++i) {
+            at_cap += (o.var_diag[i] >= c.var_max_pos) ? 1 : 0; /* never above: just checked */
+        }
+        capped += (at_cap > 0) ? 1 : 0;
+        mixed += (at_cap > 0 && at_cap < 3) ? 1 : 0;
+        assert_int_equal(o.health & INS_HEALTH_NUMERIC, 0);
+    }
+    assert_true(capped > 100);
+    assert_true(mixed > 0); /* the block with one variance inside and one outside was met */
+}
+
 static void test_ins_one_hour_float32_covariance_stays_spd_and_bounded(void **state)
 {
     (void)state;
@@ -877,6 +930,7 @@ int main(void)
         cmocka_unit_test(test_ins_aiding_off_is_pure_strapdown),
         cmocka_unit_test(test_ins_nees_within_chi2_band_over_monte_carlo),
         cmocka_unit_test(test_ins_one_hour_float32_covariance_stays_spd_and_bounded),
+        cmocka_unit_test(test_ins_cov_ceiling_caps_a_partly_exceeded_block),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
