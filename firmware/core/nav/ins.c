@@ -445,7 +445,7 @@ static void ins_cov_condition(ins_t *s)
  *   F[att][bg] = -R dt,  F[vel][att] = -[f_n x] dt,  F[vel][ba] = -R dt,  F[pos][vel] = I dt. */
 typedef struct {
     float rd[3][3]; /* R dt */
-    float sd[3][3]; /* [f_n x] dt */
+    vec3f fd;       /* f_n dt: [f_n x] dt is its skew matrix, m3_skew(fd) */
     float dt;
 } ins_fblk;
 
@@ -456,12 +456,7 @@ static void ins_make_fblk(const mat3f *r, vec3f fn, float dt, ins_fblk *b)
             b->rd[i][j] = r->m[i][j] * dt;
         }
     }
-    const mat3f sk = m3_skew(fn);
-    for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) {
-            b->sd[i][j] = sk.m[i][j] * dt;
-        }
-    }
+    b->fd = v3_scale(fn, dt);
     b->dt = dt;
 }
 
@@ -483,7 +478,7 @@ static void ins_cov_predict(ins_t *s, const ins_fblk *b)
     const float r10 = b->rd[1][0], r11 = b->rd[1][1], r12 = b->rd[1][2];
     const float r20 = b->rd[2][0], r21 = b->rd[2][1], r22 = b->rd[2][2];
     /* [f_n dt x] = [[0, -sz, sy], [sz, 0, -sx], [-sy, sx, 0]] (m3_skew) */
-    const float sx = b->sd[2][1], sy = b->sd[0][2], sz = b->sd[1][0];
+    const float sx = b->fd.x, sy = b->fd.y, sz = b->fd.z;
     const float dt = b->dt;
     for (int c = 0; c < NX; ++c) {
         const float *x = P[c];
@@ -1118,11 +1113,12 @@ void ins_transition_matrix(const ins_t *s, const ins_imu_sample *imu, float dt_s
     const mat3f r = rot_from_quat(s->q);
     ins_fblk b;
     ins_make_fblk(&r, m3_mul_v(&r, f), dt_s, &b);
+    const mat3f sd = m3_skew(b.fd); /* [f_n x] dt */
     matn_identity(f_out, NX);
     for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
             f_out[(IA + i) * NX + IG + j] = -b.rd[i][j];
-            f_out[(IV + i) * NX + IA + j] = -b.sd[i][j];
+            f_out[(IV + i) * NX + IA + j] = -sd.m[i][j];
             f_out[(IV + i) * NX + IB + j] = -b.rd[i][j];
         }
         f_out[(IP + i) * NX + IV + i] = dt_s;
