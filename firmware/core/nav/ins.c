@@ -500,35 +500,34 @@ static void ins_cov_predict(ins_t *s, const ins_fblk *b)
      * last write, row min(i, j)'s, is the upper triangle's value as in a row-by-row sweep. */
     for (int i = 8; i >= 0; --i) {
         const float *m = M[i];
-        float *pr = P[i];     /* row i of P' ... */
-        float *pc = &P[0][i]; /* ... and its mirror, column i (stores at fixed offsets) */
+        float *pr = P[i]; /* row i of P', and P[.][i] its mirror, column i */
         const float t0 = m[IA], t1 = m[IA + 1], t2 = m[IA + 2];
         const float v0 = m[IV], v1 = m[IV + 1], v2 = m[IV + 2];
         if (i < IV) {
             const float g0 = m[IG], g1 = m[IG + 1], g2 = m[IG + 2];
-            pr[IA] = pc[IA * NX] = t0 - (r00 * g0 + r01 * g1 + r02 * g2);
-            pr[IA + 1] = pc[(IA + 1) * NX] = t1 - (r10 * g0 + r11 * g1 + r12 * g2);
-            pr[IA + 2] = pc[(IA + 2) * NX] = t2 - (r20 * g0 + r21 * g1 + r22 * g2);
+            pr[IA] = P[IA][i] = t0 - (r00 * g0 + r01 * g1 + r02 * g2);
+            pr[IA + 1] = P[IA + 1][i] = t1 - (r10 * g0 + r11 * g1 + r12 * g2);
+            pr[IA + 2] = P[IA + 2][i] = t2 - (r20 * g0 + r21 * g1 + r22 * g2);
         }
         if (i < IP) {
             const float a0 = m[IB], a1 = m[IB + 1], a2 = m[IB + 2];
-            pr[IV] = pc[IV * NX] =
+            pr[IV] = P[IV][i] =
                 v0 - (sy * t2 - sz * t1) - (r00 * a0 + r01 * a1 + r02 * a2);
-            pr[IV + 1] = pc[(IV + 1) * NX] =
+            pr[IV + 1] = P[IV + 1][i] =
                 v1 - (sz * t0 - sx * t2) - (r10 * a0 + r11 * a1 + r12 * a2);
-            pr[IV + 2] = pc[(IV + 2) * NX] =
+            pr[IV + 2] = P[IV + 2][i] =
                 v2 - (sx * t1 - sy * t0) - (r20 * a0 + r21 * a1 + r22 * a2);
         }
-        pr[IP] = pc[IP * NX] = m[IP] + dt * v0;
-        pr[IP + 1] = pc[(IP + 1) * NX] = m[IP + 1] + dt * v1;
-        pr[IP + 2] = pc[(IP + 2) * NX] = m[IP + 2] + dt * v2;
+        pr[IP] = P[IP][i] = m[IP] + dt * v0;
+        pr[IP + 1] = P[IP + 1][i] = m[IP + 1] + dt * v1;
+        pr[IP + 2] = P[IP + 2][i] = m[IP + 2] + dt * v2;
         /* The bias columns: M's (F leaves them), mirrored. */
-        pr[IG] = pc[IG * NX] = m[IG];
-        pr[IG + 1] = pc[(IG + 1) * NX] = m[IG + 1];
-        pr[IG + 2] = pc[(IG + 2) * NX] = m[IG + 2];
-        pr[IB] = pc[IB * NX] = m[IB];
-        pr[IB + 1] = pc[(IB + 1) * NX] = m[IB + 1];
-        pr[IB + 2] = pc[(IB + 2) * NX] = m[IB + 2];
+        pr[IG] = P[IG][i] = m[IG];
+        pr[IG + 1] = P[IG + 1][i] = m[IG + 1];
+        pr[IG + 2] = P[IG + 2][i] = m[IG + 2];
+        pr[IB] = P[IB][i] = m[IB];
+        pr[IB + 1] = P[IB + 1][i] = m[IB + 1];
+        pr[IB + 2] = P[IB + 2][i] = m[IB + 2];
     }
 }
 
