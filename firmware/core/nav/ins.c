@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "math/angle.h"
+#include "math/finite.h"
 #include "math/matn.h"
 #include "math/vec3.h"
 #include "nav/kf_update.h"
@@ -105,78 +106,84 @@ static const param_table ins_table = {ins_params, sizeof ins_params / sizeof ins
 
 const param_table *ins_param_table(void) { return &ins_table; }
 
+/* The defaults as one constant copied (a table of values in flash is smaller than a store
+ * instruction and a literal per field: the board image's flash is nearly full). */
+static const ins_config k_ins_default = {
+    .aiding = 1.0f,
+    .gravity_mps2 = 9.81f,
+    .gyro_noise = 3.39e-4f,    /* ADIS16448 */
+    .accel_noise = 4e-3f,
+    .gyro_bias_rw = 3.88e-5f,
+    .accel_bias_rw = 6e-3f,
+    .init_sigma_tilt_rad = 0.0175f, /* 1 deg */
+    .init_sigma_yaw_rad = 0.035f,   /* 2 deg */
+    .init_sigma_vel_mps = 0.05f,
+    .init_sigma_pos_m = 0.1f,
+    .init_sigma_bg_rps = 0.0087f,   /* turn-on bias up to 0.5 deg/s: 1 sigma covers it */
+    .init_sigma_ba_mps2 = 0.2f,     /* turn-on bias up to 0.196 m/s^2 */
+    .dvl_sigma_mps = 0.005f,        /* A50: +-1 mm/s long term, a few mm/s per ping */
+    .depth_sigma_m = 0.01f,         /* MS5837: 2 mm resolution; waves, density: margin */
+    .heading_sigma_rad = 0.0175f,   /* 1 deg RMS */
+    .gate_chi2 = 10.83f,            /* chi2(1) 99.9 % */
+    .gate_chi2_dvl = 16.27f,        /* chi2(3) 99.9 % */
+    .dvl_max_mps = 4.0f,            /* A50 rated 2 m/s, margin */
+    .dvl_timeout_s = 5.0f,
+    .depth_timeout_s = 5.0f,
+    .heading_timeout_s = 5.0f,
+    .reject_limit = 25.0f,
+    .dt_max_s = 0.1f,
+    .align_samples = 400.0f,        /* 2 s at 200 Hz */
+    .var_min_att = 1e-10f,
+    .var_min_vel = 1e-8f,
+    .var_min_pos = 1e-8f,
+    .var_min_bg = 1e-14f,
+    .var_min_ba = 1e-10f,
+    .var_max_att = 1.0f,
+    .var_max_vel = 100.0f,
+    .var_max_pos = 1e6f,
+    .var_max_bg = 1e-2f,
+    .var_max_ba = 1.0f,
+    /* Fault detection (docs/nav.md section 10: each figure against the sensor's noise). */
+    .fdi_enable = 1.0f,
+    .fdi_readmit_ratio = 0.05f,     /* DVL: NIS < 0.8, scalars: NIS < 0.54 */
+    .fdi_dvl_freeze_n = 3.0f,       /* 0.3 s at 10 Hz (0.4 s with the 10 Hz heartbeat) */
+    .fdi_dvl_freeze_tol = 3e-4f,    /* noise 3 mm/s per axis; CAN resolution 0.5 mm/s */
+    .fdi_dvl_rate_max = 10.0f,      /* ~1 g; noise differences 0.04 m/s^2 at 10 Hz */
+    .fdi_dvl_fail_n = 5.0f,        /* 0.5 s */
+    .fdi_dvl_readmit_n = 10.0f,     /* 1 s */
+    .fdi_depth_freeze_n = 20.0f,    /* 1 s at 20 Hz: quantisation (2 mm) = noise (2 mm) */
+    .fdi_depth_freeze_tol = 1e-4f,  /* below the 1 mm CAN resolution: exact repeats */
+    .fdi_depth_rate_max = 2.0f,     /* twice the vehicle's heave speed */
+    .fdi_depth_fail_n = 10.0f,     /* 0.5 s */
+    .fdi_depth_readmit_n = 20.0f,   /* 1 s */
+    .fdi_depth_move_n = 4.0f,       /* 5 equal samples (0.2 s) while the INS moved ... */
+    .fdi_depth_move_tol = 0.012f,   /* ... 12 mm = 6 quanta, 4 noise sigmas of a difference */
+    .fdi_depth_min_m = -2.0f,       /* above the surface: a wave, not a vehicle */
+    .fdi_depth_max_m = 300.0f,      /* MS5837-30BA: 30 bar */
+    .fdi_heading_freeze_n = 4.0f,   /* 0.4 s at 10 Hz (0.5 s with the 10 Hz heartbeat) */
+    .fdi_heading_freeze_tol = 1.5e-4f, /* noise 1 deg = 0.017 rad; CAN resolution 1e-4 */
+    .fdi_heading_rate_max = 3.0f,   /* noise differences 0.25 rad/s at 10 Hz */
+    .fdi_heading_fail_n = 5.0f,
+    .fdi_heading_readmit_n = 10.0f,
+    .fdi_imu_freeze_n = 20.0f,      /* 0.1 s at 200 Hz */
+    .fdi_imu_freeze_tol_gyro = 5e-5f,  /* noise 4.8e-3 rad/s; CAN resolution 1e-4 */
+    .fdi_imu_freeze_tol_accel = 5e-4f, /* noise 0.057 m/s^2; CAN resolution 2e-3 */
+    .fdi_imu_rate_max_gyro = 100.0f,   /* noise differences 1.4 rad/s^2 at 200 Hz */
+    .fdi_imu_rate_max_accel = 2000.0f, /* noise differences 16 m/s^3 at 200 Hz */
+    .fdi_imu_gyro_max = 17.45f,     /* ADIS16448: +-1000 deg/s */
+    .fdi_imu_accel_max = 176.0f,    /* ADIS16448: +-18 g */
+    .fdi_imu_fail_n = 10.0f,        /* 0.05 s */
+    .fdi_imu_readmit_n = 200.0f,    /* 1 s */
+    .fdi_imu_timeout_s = 0.2f,      /* 40 samples; above the node's 0.1 s sensor time-out,
+                                       which reports the more specific cause first */
+};
+
 void ins_config_default(ins_config *c)
 {
     if (c == NULL) {
         return;
     }
-    c->aiding = 1.0f;
-    c->gravity_mps2 = 9.81f;
-    c->gyro_noise = 3.39e-4f;    /* ADIS16448 */
-    c->accel_noise = 4e-3f;
-    c->gyro_bias_rw = 3.88e-5f;
-    c->accel_bias_rw = 6e-3f;
-    c->init_sigma_tilt_rad = 0.0175f; /* 1 deg */
-    c->init_sigma_yaw_rad = 0.035f;   /* 2 deg */
-    c->init_sigma_vel_mps = 0.05f;
-    c->init_sigma_pos_m = 0.1f;
-    c->init_sigma_bg_rps = 0.0087f;   /* turn-on bias up to 0.5 deg/s: 1 sigma covers it */
-    c->init_sigma_ba_mps2 = 0.2f;     /* turn-on bias up to 0.196 m/s^2 */
-    c->dvl_sigma_mps = 0.005f;        /* A50: +-1 mm/s long term, a few mm/s per ping */
-    c->depth_sigma_m = 0.01f;         /* MS5837: 2 mm resolution; waves, density: margin */
-    c->heading_sigma_rad = 0.0175f;   /* 1 deg RMS */
-    c->gate_chi2 = 10.83f;            /* chi2(1) 99.9 % */
-    c->gate_chi2_dvl = 16.27f;        /* chi2(3) 99.9 % */
-    c->dvl_max_mps = 4.0f;            /* A50 rated 2 m/s, margin */
-    c->dvl_timeout_s = 5.0f;
-    c->depth_timeout_s = 5.0f;
-    c->heading_timeout_s = 5.0f;
-    c->reject_limit = 25.0f;
-    c->dt_max_s = 0.1f;
-    c->align_samples = 400.0f;        /* 2 s at 200 Hz */
-    c->var_min_att = 1e-10f;
-    c->var_min_vel = 1e-8f;
-    c->var_min_pos = 1e-8f;
-    c->var_min_bg = 1e-14f;
-    c->var_min_ba = 1e-10f;
-    c->var_max_att = 1.0f;
-    c->var_max_vel = 100.0f;
-    c->var_max_pos = 1e6f;
-    c->var_max_bg = 1e-2f;
-    c->var_max_ba = 1.0f;
-    /* Fault detection (docs/nav.md section 10: each figure against the sensor's noise). */
-    c->fdi_enable = 1.0f;
-    c->fdi_readmit_ratio = 0.05f;     /* DVL: NIS < 0.8, scalars: NIS < 0.54 */
-    c->fdi_dvl_freeze_n = 3.0f;       /* 0.3 s at 10 Hz (0.4 s with the 10 Hz heartbeat) */
-    c->fdi_dvl_freeze_tol = 3e-4f;    /* noise 3 mm/s per axis; CAN resolution 0.5 mm/s */
-    c->fdi_dvl_rate_max = 10.0f;      /* ~1 g; noise differences 0.04 m/s^2 at 10 Hz */
-    c->fdi_dvl_fail_n = 5.0f;        /* 0.5 s */
-    c->fdi_dvl_readmit_n = 10.0f;     /* 1 s */
-    c->fdi_depth_freeze_n = 20.0f;    /* 1 s at 20 Hz: quantisation (2 mm) = noise (2 mm) */
-    c->fdi_depth_freeze_tol = 1e-4f;  /* below the 1 mm CAN resolution: exact repeats */
-    c->fdi_depth_rate_max = 2.0f;     /* twice the vehicle's heave speed */
-    c->fdi_depth_fail_n = 10.0f;     /* 0.5 s */
-    c->fdi_depth_readmit_n = 20.0f;   /* 1 s */
-    c->fdi_depth_move_n = 4.0f;       /* 5 equal samples (0.2 s) while the INS moved ... */
-    c->fdi_depth_move_tol = 0.012f;   /* ... 12 mm = 6 quanta, 4 noise sigmas of a difference */
-    c->fdi_depth_min_m = -2.0f;       /* above the surface: a wave, not a vehicle */
-    c->fdi_depth_max_m = 300.0f;      /* MS5837-30BA: 30 bar */
-    c->fdi_heading_freeze_n = 4.0f;   /* 0.4 s at 10 Hz (0.5 s with the 10 Hz heartbeat) */
-    c->fdi_heading_freeze_tol = 1.5e-4f; /* noise 1 deg = 0.017 rad; CAN resolution 1e-4 */
-    c->fdi_heading_rate_max = 3.0f;   /* noise differences 0.25 rad/s at 10 Hz */
-    c->fdi_heading_fail_n = 5.0f;
-    c->fdi_heading_readmit_n = 10.0f;
-    c->fdi_imu_freeze_n = 20.0f;      /* 0.1 s at 200 Hz */
-    c->fdi_imu_freeze_tol_gyro = 5e-5f;  /* noise 4.8e-3 rad/s; CAN resolution 1e-4 */
-    c->fdi_imu_freeze_tol_accel = 5e-4f; /* noise 0.057 m/s^2; CAN resolution 2e-3 */
-    c->fdi_imu_rate_max_gyro = 100.0f;   /* noise differences 1.4 rad/s^2 at 200 Hz */
-    c->fdi_imu_rate_max_accel = 2000.0f; /* noise differences 16 m/s^3 at 200 Hz */
-    c->fdi_imu_gyro_max = 17.45f;     /* ADIS16448: +-1000 deg/s */
-    c->fdi_imu_accel_max = 176.0f;    /* ADIS16448: +-18 g */
-    c->fdi_imu_fail_n = 10.0f;        /* 0.05 s */
-    c->fdi_imu_readmit_n = 200.0f;    /* 1 s */
-    c->fdi_imu_timeout_s = 0.2f;      /* 40 samples; above the node's 0.1 s sensor time-out,
-                                         which reports the more specific cause first */
+    *c = k_ins_default;
 }
 
 /* The detectors' limits from the configuration (counts rounded down). */
@@ -388,10 +395,12 @@ static void ins_pos_add(ins_t *s, int k, float d)
     s->p[k] = t;
 }
 
+/* Twice a cycle: the sum form of math/finite.h (16 values). */
 static bool ins_state_finite(const ins_t *s)
 {
-    return ins_finite(s->q.w) && ins_finite(s->q.x) && ins_finite(s->q.y) && ins_finite(s->q.z) &&
-           finite3(s->v) && finite3(s->p) && finite3(s->bg) && finite3(s->ba);
+    const float zq = s->q.w * 0.0f + s->q.x * 0.0f + s->q.y * 0.0f + s->q.z * 0.0f;
+    return finite_z_ok(zq + finite_z(s->v, 3) + finite_z(s->p, 3) + finite_z(s->bg, 3) +
+                       finite_z(s->ba, 3));
 }
 
 /* Symmetry is exact by construction (one triangle computed, mirrored). Diagonal: floors by
@@ -403,7 +412,14 @@ static void ins_cov_condition(ins_t *s)
     ins_var_bounds(&s->cfg, lo, hi);
     for (int b = 0; b < 5; ++b) {
         const float vmin = lo[b], vmax = hi[b];
-        for (int i = 3 * b; i < 3 * b + 3; ++i) {
+        const int i0 = 3 * b;
+        const float p0 = s->P[i0][i0], p1 = s->P[i0 + 1][i0 + 1], p2 = s->P[i0 + 2][i0 + 2];
+        /* The usual case (this runs twice a cycle): the block's three variances within the
+         * bounds, six compares; NaN fails them, so the finite test is needed only outside. */
+        if (p0 >= vmin && p0 <= vmax && p1 >= vmin && p1 <= vmax && p2 >= vmin && p2 <= vmax) {
+            continue;
+        }
+        for (int i = i0; i < i0 + 3; ++i) {
             const float pii = s->P[i][i];
             if (!ins_finite(pii)) {
                 s->health |= INS_HEALTH_NUMERIC;
@@ -419,7 +435,7 @@ static void ins_cov_condition(ins_t *s)
                 }
                 s->P[i][i] = vmax;
             } else {
-                /* within bounds */
+                /* within bounds (a block's other variance was not) */
             }
         }
     }
@@ -429,7 +445,7 @@ static void ins_cov_condition(ins_t *s)
  *   F[att][bg] = -R dt,  F[vel][att] = -[f_n x] dt,  F[vel][ba] = -R dt,  F[pos][vel] = I dt. */
 typedef struct {
     float rd[3][3]; /* R dt */
-    float sd[3][3]; /* [f_n x] dt */
+    vec3f fd;       /* f_n dt: [f_n x] dt is its skew matrix, m3_skew(fd) */
     float dt;
 } ins_fblk;
 
@@ -440,56 +456,78 @@ static void ins_make_fblk(const mat3f *r, vec3f fn, float dt, ins_fblk *b)
             b->rd[i][j] = r->m[i][j] * dt;
         }
     }
-    const mat3f sk = m3_skew(fn);
-    for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) {
-            b->sd[i][j] = sk.m[i][j] * dt;
-        }
-    }
+    b->fd = v3_scale(fn, dt);
     b->dt = dt;
 }
 
-static inline float dot3(const float a[3], const float b0, const float b1, const float b2)
-{
-    return a[0] * b0 + a[1] * b1 + a[2] * b2;
-}
-
-/* P <- F P F^T + Q with the block structure of F: M = F P changes only the att/vel/pos rows
- * (3 x 3 block products, 30 multiply-adds per column), M F^T then changes only the att/vel/pos
- * columns of those rows; the bias-bias block is untouched. ~720 multiply-adds instead of the
- * 2 x 3375 of a dense triple product. */
+/* P <- F P F^T + Q with the block structure of F. With T(x) the att/vel/pos part of F x for a
+ * 15-vector x (F's other rows are identity):
+ *   T_att = x_att - R dt x_bg,  T_vel = x_vel - [f_n dt x] x_att - R dt x_ba,
+ *   T_pos = x_pos + dt x_vel  (27 multiply-adds: the skew matrix has 6 non-zeros, not 9),
+ * M = F P has rows 0..8 T(column c of P) = T(row c: P is symmetric) and rows 9..14 those of P,
+ * and P' = M F^T has P'[i][0..8] = T(row i of M). P' is symmetric, so row i needs only the
+ * blocks at or right of its own (att rows: att, vel, pos; vel rows: vel, pos; pos rows: pos):
+ * 15 x 27 + 3 x (27 + 18 + 3) = 549 multiply-adds, the 3 x 3 blocks' entries kept in
+ * registers (loaded once). Bit for bit the products and sums of the dense 3 x 3 block form
+ * (the skew's zero products dropped: x + 0 = x). The bias-bias block is untouched. */
 static void ins_cov_predict(ins_t *s, const ins_fblk *b)
 {
     float (*P)[NX] = s->P;
     float (*M)[NX] = s->fp_scratch; /* rows 0..8 of F P; rows 9..14 equal those of P */
+    const float r00 = b->rd[0][0], r01 = b->rd[0][1], r02 = b->rd[0][2];
+    const float r10 = b->rd[1][0], r11 = b->rd[1][1], r12 = b->rd[1][2];
+    const float r20 = b->rd[2][0], r21 = b->rd[2][1], r22 = b->rd[2][2];
+    /* [f_n dt x] = [[0, -sz, sy], [sz, 0, -sx], [-sy, sx, 0]] (m3_skew) */
+    const float sx = b->fd.x, sy = b->fd.y, sz = b->fd.z;
+    const float dt = b->dt;
     for (int c = 0; c < NX; ++c) {
-        const float g0 = P[IG][c], g1 = P[IG + 1][c], g2 = P[IG + 2][c];
-        const float a0 = P[IB][c], a1 = P[IB + 1][c], a2 = P[IB + 2][c];
-        const float t0 = P[IA][c], t1 = P[IA + 1][c], t2 = P[IA + 2][c];
-        for (int r = 0; r < 3; ++r) {
-            M[IA + r][c] = P[IA + r][c] - dot3(b->rd[r], g0, g1, g2);
-            M[IV + r][c] = P[IV + r][c] - dot3(b->sd[r], t0, t1, t2) - dot3(b->rd[r], a0, a1, a2);
-            M[IP + r][c] = P[IP + r][c] + b->dt * P[IV + r][c];
-        }
+        const float *x = P[c];
+        const float t0 = x[IA], t1 = x[IA + 1], t2 = x[IA + 2];
+        const float v0 = x[IV], v1 = x[IV + 1], v2 = x[IV + 2];
+        const float g0 = x[IG], g1 = x[IG + 1], g2 = x[IG + 2];
+        const float a0 = x[IB], a1 = x[IB + 1], a2 = x[IB + 2];
+        M[IA][c] = t0 - (r00 * g0 + r01 * g1 + r02 * g2);
+        M[IA + 1][c] = t1 - (r10 * g0 + r11 * g1 + r12 * g2);
+        M[IA + 2][c] = t2 - (r20 * g0 + r21 * g1 + r22 * g2);
+        M[IV][c] = v0 - (sy * t2 - sz * t1) - (r00 * a0 + r01 * a1 + r02 * a2);
+        M[IV + 1][c] = v1 - (sz * t0 - sx * t2) - (r10 * a0 + r11 * a1 + r12 * a2);
+        M[IV + 2][c] = v2 - (sx * t1 - sy * t0) - (r20 * a0 + r21 * a1 + r22 * a2);
+        M[IP][c] = x[IP] + dt * v0;
+        M[IP + 1][c] = x[IP + 1] + dt * v1;
+        M[IP + 2][c] = x[IP + 2] + dt * v2;
     }
-    for (int i = 0; i < 9; ++i) {
+    /* Rows from the last up: a pair (i, j) inside one block is written by both rows, and the
+     * last write, row min(i, j)'s, is the upper triangle's value as in a row-by-row sweep. */
+    for (int i = 8; i >= 0; --i) {
         const float *m = M[i];
-        float row[9];
-        for (int r = 0; r < 3; ++r) {
-            row[IA + r] = m[IA + r] - dot3(b->rd[r], m[IG], m[IG + 1], m[IG + 2]);
-            row[IV + r] = m[IV + r] - dot3(b->sd[r], m[IA], m[IA + 1], m[IA + 2]) -
-                          dot3(b->rd[r], m[IB], m[IB + 1], m[IB + 2]);
-            row[IP + r] = m[IP + r] + b->dt * m[IV + r];
+        float *pr = P[i]; /* row i of P', and P[.][i] its mirror, column i */
+        const float t0 = m[IA], t1 = m[IA + 1], t2 = m[IA + 2];
+        const float v0 = m[IV], v1 = m[IV + 1], v2 = m[IV + 2];
+        if (i < IV) {
+            const float g0 = m[IG], g1 = m[IG + 1], g2 = m[IG + 2];
+            pr[IA] = P[IA][i] = t0 - (r00 * g0 + r01 * g1 + r02 * g2);
+            pr[IA + 1] = P[IA + 1][i] = t1 - (r10 * g0 + r11 * g1 + r12 * g2);
+            pr[IA + 2] = P[IA + 2][i] = t2 - (r20 * g0 + r21 * g1 + r22 * g2);
         }
-        /* Upper triangle of rows 0..8, mirrored. */
-        for (int j = i; j < 9; ++j) {
-            P[i][j] = row[j];
-            P[j][i] = row[j];
+        if (i < IP) {
+            const float a0 = m[IB], a1 = m[IB + 1], a2 = m[IB + 2];
+            pr[IV] = P[IV][i] =
+                v0 - (sy * t2 - sz * t1) - (r00 * a0 + r01 * a1 + r02 * a2);
+            pr[IV + 1] = P[IV + 1][i] =
+                v1 - (sz * t0 - sx * t2) - (r10 * a0 + r11 * a1 + r12 * a2);
+            pr[IV + 2] = P[IV + 2][i] =
+                v2 - (sx * t1 - sy * t0) - (r20 * a0 + r21 * a1 + r22 * a2);
         }
-        for (int j = 9; j < NX; ++j) {
-            P[i][j] = m[j];
-            P[j][i] = m[j];
-        }
+        pr[IP] = P[IP][i] = m[IP] + dt * v0;
+        pr[IP + 1] = P[IP + 1][i] = m[IP + 1] + dt * v1;
+        pr[IP + 2] = P[IP + 2][i] = m[IP + 2] + dt * v2;
+        /* The bias columns: M's (F leaves them), mirrored. */
+        pr[IG] = P[IG][i] = m[IG];
+        pr[IG + 1] = P[IG + 1][i] = m[IG + 1];
+        pr[IG + 2] = P[IG + 2][i] = m[IG + 2];
+        pr[IB] = P[IB][i] = m[IB];
+        pr[IB + 1] = P[IB + 1][i] = m[IB + 1];
+        pr[IB + 2] = P[IB + 2][i] = m[IB + 2];
     }
 }
 
@@ -1035,8 +1073,8 @@ void ins_get_output(const ins_t *s, ins_output *out)
     if (s == NULL || out == NULL) {
         return;
     }
-    const euler3f e = euler_from_quat(s->q);
     const mat3f r = rot_from_quat(s->q);
+    const euler3f e = euler_from_rot(&r); /* = euler_from_quat(q), R formed once */
     const vec3f vb = m3_mul_tv(&r, v3(s->v[0], s->v[1], s->v[2]));
     out->eta[0] = s->p[0];
     out->eta[1] = s->p[1];
@@ -1074,11 +1112,12 @@ void ins_transition_matrix(const ins_t *s, const ins_imu_sample *imu, float dt_s
     const mat3f r = rot_from_quat(s->q);
     ins_fblk b;
     ins_make_fblk(&r, m3_mul_v(&r, f), dt_s, &b);
+    const mat3f sd = m3_skew(b.fd); /* [f_n x] dt */
     matn_identity(f_out, NX);
     for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
             f_out[(IA + i) * NX + IG + j] = -b.rd[i][j];
-            f_out[(IV + i) * NX + IA + j] = -b.sd[i][j];
+            f_out[(IV + i) * NX + IA + j] = -sd.m[i][j];
             f_out[(IV + i) * NX + IB + j] = -b.rd[i][j];
         }
         f_out[(IP + i) * NX + IV + i] = dt_s;

@@ -61,6 +61,9 @@ static void kfu_ph(const float P[NX][NX], const kfu_row *h, float u[NX])
 
 static float kfu_dot_row(const kfu_row *h, const float u[NX])
 {
+    if (h->n == 3u) { /* the DVL's and heading's rows: unrolled, the loop's order of sums */
+        return (h->val[0] * u[h->idx[0]] + h->val[1] * u[h->idx[1]]) + h->val[2] * u[h->idx[2]];
+    }
     float acc = 0.0f;
     for (unsigned k = 0; k < h->n; ++k) {
         acc += h->val[k] * u[h->idx[k]];
@@ -100,11 +103,14 @@ static void kfu_apply(float P[NX][NX], float (*v)[NX], const float *g, const flo
             const float *xi = x + i;
             const float a0 = gx[0] * xi[0], a1 = gx[1] * xi[R1], a2 = gx[2] * xi[R2];
             dx[i] = cx[0] * xi[0] + cx[1] * xi[R1] + cx[2] * xi[R2];
+            float *row = &P[i][i]; /* as below */
+            float *col = &P[i][i];
             for (int j = i; j < NX; ++j) {
                 const float *xj = x + j;
-                const float p = P[i][j] - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2]);
-                P[i][j] = p;
-                P[j][i] = p;
+                const float p = *row - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2]);
+                *row++ = p;
+                *col = p;
+                col += NX;
             }
         }
         return;
@@ -115,12 +121,17 @@ static void kfu_apply(float P[NX][NX], float (*v)[NX], const float *g, const flo
         const float a3 = gx[3] * xi[R3], a4 = gx[4] * xi[R4];
         dx[i] = cx[0] * xi[0] + cx[1] * xi[R1] + cx[2] * xi[R2] + cx[3] * xi[R3] +
                 cx[4] * xi[R4];
+        /* Row i from the diagonal on, and its mirror down column i (one pointer each: the
+         * mirror's address is one add a step). */
+        float *row = &P[i][i];
+        float *col = &P[i][i];
         for (int j = i; j < NX; ++j) {
             const float *xj = x + j;
-            const float p = P[i][j] - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2] +
-                                       a3 * xj[R3] + a4 * xj[R4]);
-            P[i][j] = p;
-            P[j][i] = p;
+            const float p = *row - (a0 * xj[0] + a1 * xj[R1] + a2 * xj[R2] +
+                                    a3 * xj[R3] + a4 * xj[R4]);
+            *row++ = p;
+            *col = p;
+            col += NX;
         }
     }
 }
@@ -130,6 +141,16 @@ static void kfu_sub_scaled(float *restrict y, const float *restrict x, float a)
 {
     for (int j = 0; j < NX; ++j) {
         y[j] -= a * x[j];
+    }
+}
+
+/* y = (y - a x) - b z: two of the row's corrections in one pass over y (the same operations,
+ * in the same order, as two kfu_sub_scaled; y is loaded and stored once, not twice). */
+static void kfu_sub_scaled2(float *restrict y, const float *restrict x, float a,
+                            const float *restrict z, float b)
+{
+    for (int j = 0; j < NX; ++j) {
+        y[j] = (y[j] - a * x[j]) - b * z[j];
     }
 }
 
@@ -168,15 +189,24 @@ static int kfu_block_rows(const float P[NX][NX], kfu_block *b, float w[][NX], fl
         float var = kfu_dot_row(h, vk) + b->r; /* h P h^T + r, before this cycle's rows */
         float innov = b->y[i];                 /* against the earlier sensors' update */
         float ek = innov;
+        float lk[KFU_MAX_STACK]; /* L's row K: every w[l] (l < K) is final, so first all of
+                                    them, then the corrections of v_K two at a time */
         for (int l = 0; l < K; ++l) {
             const float a = kfu_dot_row(h, w[l]);
             const float lkl = a / d[l];
-            kfu_sub_scaled(vk, w[l], lkl);
+            lk[l] = lkl;
             ek -= lkl * e[l];
             if (l < n) {
                 innov -= lkl * e[l];
                 var -= lkl * a;
             }
+        }
+        int l = 0;
+        for (; l + 1 < K; l += 2) {
+            kfu_sub_scaled2(vk, w[l], lk[l], w[l + 1], lk[l + 1]);
+        }
+        if (l < K) {
+            kfu_sub_scaled(vk, w[l], lk[l]);
         }
         const float dk = kfu_dot_row(h, vk) + b->r;
         st->innov[i] = innov;
