@@ -91,7 +91,7 @@ flash: firmware
 	openocd -f interface/stlink.cfg -f target/stm32f4x.cfg \
 	  -c "program build/cortex-m4f/rov_fw.elf verify reset exit"
 
-test: test-c test-asan lint firmware firmware-vehicles test-target test-pil test-py test-fuzz
+test: test-c test-asan lint mutate-check firmware firmware-vehicles test-target test-pil test-py test-fuzz
 	@echo "make test: all test suites passed"
 
 fuzz: setup

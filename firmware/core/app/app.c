@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "math/angle.h"
+#include "math/finite.h"
 
 static const param_desc k_app_desc[] = {
     {"app.align_s", "s", offsetof(app_config, align_s), 0.1f, 60.0f},
@@ -414,15 +415,6 @@ static void app_filter_nu(app_t *a, const float nu[6], float dt)
     }
 }
 
-static bool app_all_finite(const float *v, size_t n)
-{
-    for (size_t i = 0; i < n; ++i) {
-        if (!isfinite(v[i])) {
-            return false;
-        }
-    }
-    return true;
-}
 
 static void app_zero_output(app_output *out)
 {
@@ -481,8 +473,8 @@ void app_control(app_t *a, float t_s, const float eta[6], const float nu_in[6], 
         if (out->ctrl.error_flags != 0u) {
             a->faults |= APP_FAULT_CTRL;
         }
-        if (!app_all_finite(out->volts, ROV_MAX_THRUSTERS) || !app_all_finite(out->tau, 6) ||
-            !app_all_finite(eta, 6) || !app_all_finite(nu, 6)) {
+        if (!all_finite(out->volts, ROV_MAX_THRUSTERS) || !all_finite(out->tau, 6) ||
+            !all_finite(eta, 6) || !all_finite(nu, 6)) {
             a->faults |= APP_FAULT_NONFINITE;
             a->mode = APP_MODE_FAULT;
         }

@@ -211,8 +211,6 @@ void ctrl_clear_errors(ctrl_t *c)
     }
 }
 
-static bool ctrl_all_finite(const float *v, size_t n) { return all_finite(v, n); }
-
 static float ctrl_sgn(float x) { return (x > 0.0f) ? 1.0f : ((x < 0.0f) ? -1.0f : 0.0f); }
 
 static float ctrl_clampf(float x, float lim) { return clampf(x, -lim, lim); }
@@ -277,9 +275,9 @@ int ctrl_step(ctrl_t *c, const traj_ref *ref, const float eta_hat[6], const floa
     if (ref == NULL || eta_hat == NULL || nu_hat == NULL || out == NULL) {
         return ctrl_fail(c, out, CTRL_ERR_ARG, CTRL_EARG);
     }
-    if (!ctrl_all_finite(ref->eta, 6) || !ctrl_all_finite(ref->eta_dot, 6) ||
-        !ctrl_all_finite(ref->eta_ddot, 6) || !ctrl_all_finite(eta_hat, 6) ||
-        !ctrl_all_finite(nu_hat, 6) || !isfinite(t_s)) {
+    if (!all_finite(ref->eta, 6) || !all_finite(ref->eta_dot, 6) ||
+        !all_finite(ref->eta_ddot, 6) || !all_finite(eta_hat, 6) ||
+        !all_finite(nu_hat, 6) || !isfinite(t_s)) {
         return ctrl_fail(c, out, CTRL_ERR_INPUT, CTRL_EINPUT);
     }
     if (!(dt_s > 0.0f && dt_s <= CTRL_DT_MAX_S)) {
@@ -367,7 +365,7 @@ int ctrl_step(ctrl_t *c, const traj_ref *ref, const float eta_hat[6], const floa
 
     float tau[6];
     (void)kin6_jt_mul_prepared(&jac, tau_eta, tau); /* Eq. 35 */
-    if (!ctrl_all_finite(tau, 6) || !ctrl_all_finite(integ, CTRL_NDOF)) {
+    if (!all_finite(tau, 6) || !all_finite(integ, CTRL_NDOF)) {
         ctrl_reset_state(c);
         return ctrl_fail(c, out, CTRL_ERR_NUMERIC, CTRL_ENUMERIC);
     }

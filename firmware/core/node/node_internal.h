@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "math/clampf.h"
+#include "math/finite.h"
 #include "node/node.h"
 
 static inline void node_sat_inc(uint32_t *c)
@@ -33,15 +34,6 @@ static inline float node_sat(float v, float lo, float hi)
     return clampf(v, lo, hi);
 }
 
-static inline bool node_all_finite(const float *v, size_t k)
-{
-    for (size_t i = 0; i < k; ++i) {
-        if (!isfinite(v[i])) {
-            return false;
-        }
-    }
-    return true;
-}
 /* Float rounding margin of the time-outs: ages are differences of float times (t = k / 200
  * in lockstep), so exactly 100 ms can come out a few ulp above 0.1 s. Well below one cycle. */
 #define NODE_TIME_EPS_S 1e-3f

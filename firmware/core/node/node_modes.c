@@ -362,7 +362,7 @@ node_cause node_failsafe_check(node_t *n, float t_s)
     if ((n->app.faults & APP_FAULT_CTRL) != 0u) {
         return ROV_CAN_CAUSE_INTERNAL;
     }
-    if (!node_all_finite(n->out.volts, ROV_MAX_THRUSTERS)) {
+    if (!all_finite(n->out.volts, ROV_MAX_THRUSTERS)) {
         return ROV_CAN_CAUSE_NON_FINITE;
     }
     if ((n->mode == ROV_CAN_MODE_TRACKING || n->mode == ROV_CAN_MODE_HOLD) &&

@@ -110,7 +110,7 @@ void node_push_imu(node_t *n, const float gyro_rps[3], const float accel_mps2[3]
     if (n == NULL || gyro_rps == NULL || accel_mps2 == NULL) {
         return;
     }
-    if (!push_finite_or_fail(n, node_all_finite(gyro_rps, 3) && node_all_finite(accel_mps2, 3) &&
+    if (!push_finite_or_fail(n, all_finite(gyro_rps, 3) && all_finite(accel_mps2, 3) &&
                                     isfinite(t_s))) {
         return;
     }
@@ -131,7 +131,7 @@ void node_push_dvl(node_t *n, const float v_body_mps[3], bool valid, float t_s)
         node_sat_inc(&n->diag.rx_invalid);
         return;
     }
-    if (push_finite_or_fail(n, node_all_finite(v_body_mps, 3) && isfinite(t_s))) {
+    if (push_finite_or_fail(n, all_finite(v_body_mps, 3) && isfinite(t_s))) {
         app_push_dvl(&n->app, v_body_mps, true, t_s);
     }
 }

@@ -27,6 +27,7 @@ import numpy as np
 
 from rovhil.analysis import tracking_error
 from rovhil.hil.board import CAUSES, MODE_FAILSAFE, MODES, Heartbeat
+from rovhil.runlog import highest_thruster
 
 
 @dataclass
@@ -59,8 +60,8 @@ def max_err_pos_commanded(cols: dict[str, Any]) -> float:
 
 def _volts(cols: dict[str, Any]) -> np.ndarray:
     """|voltage| of every thruster column, rows x thrusters."""
-    vs = [np.abs(np.asarray(v, dtype=float)) for c, v in sorted(cols.items())
-          if c.startswith("volt_")]
+    vs = [np.abs(np.asarray(cols[f"volt_{i}"], dtype=float))
+          for i in range(1, highest_thruster(cols) + 1) if f"volt_{i}" in cols]
     return np.stack(vs, axis=1) if vs else np.zeros((0, 0))
 
 

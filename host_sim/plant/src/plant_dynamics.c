@@ -96,21 +96,21 @@ static void b_matrix(const plant_cfg *c, double b[6 * NTHR])
     }
 }
 
-/* The constants of plant_deriv() (plant_derived in plant_internal.h), from p->cfg, p->minv and
- * p->bmat. */
-static void deriv_constants(rovplant *p)
+/* The constants of plant_deriv() (plant_derived in plant_internal.h), from p->cfg, M^-1
+ * (row-major) and B (row-major, stride NTHR). */
+static void deriv_constants(rovplant *p, const double minv[36], const double bmat[6 * NTHR])
 {
     const plant_cfg *c = &p->cfg;
     plant_derived *d = &p->d;
     for (int i = 0; i < 6; ++i) {
         for (int j = 0; j < 6; ++j) {
-            d->minv_t[j * 6 + i] = p->minv[i * 6 + j];
+            d->minv_t[j * 6 + i] = minv[i * 6 + j];
         }
     }
     d->esc = c->kind > 0.5;
     for (int i = 0; i < NTHR; ++i) {
         for (int k = 0; k < 6; ++k) {
-            d->bcol[i][k] = p->bmat[k * NTHR + i];
+            d->bcol[i][k] = bmat[k * NTHR + i];
         }
         d->thr_coef[i] = d->esc ? c->thr[i].eff : c->thr[i].eff * c->kt;
     }
@@ -134,13 +134,13 @@ int plant_update_derived(rovplant *p)
 {
     double m[36];
     double inv[36];
+    double b[6 * NTHR];
     mass_matrix(&p->cfg, m);
     if (spd_inverse6(m, inv) != 0) {
         return ROVPLANT_ERR_VALUE;
     }
-    memcpy(p->minv, inv, sizeof inv);
-    b_matrix(&p->cfg, p->bmat);
-    deriv_constants(p);
+    b_matrix(&p->cfg, b);
+    deriv_constants(p, inv, b);
     p->stage1_ok = 0;
     return 0;
 }
@@ -674,9 +674,11 @@ size_t rovplant_get_b_matrix(const rovplant *p, double *b, size_t n)
     if (p == NULL || b == NULL || n < m) {
         return 0u;
     }
-    /* Internal stride NTHR -> the caller's 6 x m. */
+    /* The derivative's column-major table -> the caller's row-major 6 x m. */
     for (size_t k = 0; k < 6; ++k) {
-        memcpy(&b[k * m], &p->bmat[k * NTHR], m * sizeof b[0]);
+        for (size_t i = 0; i < m; ++i) {
+            b[k * m + i] = p->d.bcol[i][k];
+        }
     }
     return m;
 }

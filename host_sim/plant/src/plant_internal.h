@@ -123,10 +123,7 @@ typedef struct {
 
 struct rovplant {
     plant_cfg cfg;
-    /* derived */
-    double minv[36];
-    double bmat[6 * NTHR]; /* row-major, stride NTHR */
-    plant_derived d;
+    plant_derived d; /* derived from cfg (plant_update_derived) */
     /* state */
     double x[NX];
     double t;
